@@ -1,0 +1,1 @@
+"""Sub-commands of the ``panto`` command; each module has ``main(argv) -> int``."""
