@@ -14,19 +14,22 @@ uint64 impact_index
 float64 approach_velocity_mps
 # Strip velocity just before the impact [m/s].
 float64 strip_velocity_before_mps
-# Strip velocity just after the impact, from the impact law (paper Eq. 10) [m/s].
+# Strip velocity just after the impact, from the impact law (paper Eq. 10) [m/s];
+# the line velocity when chatter_end (the strip then sticks to the line).
 float64 strip_velocity_after_mps
 # Contact line velocity at the impact [m/s].
 float64 line_velocity_mps
 # Impulse the line gives the strip, m_e (v_after - v_before) [N s], >= 0.
 float64 impulse_ns
-# Mechanical energy dissipated by the impact, m_e (1 - alpha^2) u^2 / 2 [J], >= 0.
+# Mechanical energy dissipated, m_e (1 - alpha^2) u^2 / 2 with u the approach velocity,
+# or m_e u^2 / 2 when chatter_end (the whole accumulated sequence) [J], >= 0.
 float64 energy_loss_j
 # Coefficient of restitution alpha used [1].
 float64 restitution
 # Running speed at the impact [m/s].
 float64 speed_mps
-# True when this impact ended a chatter (Zeno) sequence and contact was restored.
+# True when this impact starts the unresolved tail of a chatter (Zeno) sequence: the
+# rebounds that follow are summed up to their accumulation point and contact is restored.
 bool chatter_end
 # One of the CAUSE_* constants.
 uint8 cause
