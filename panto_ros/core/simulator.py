@@ -330,10 +330,9 @@ class ImpactOscillator:
         return out
 
     def _state(self, seg: Segment, s: float) -> tuple[float, float, float, float, float]:
-        strip_v = seg.strip.derivative()
-        body_v = seg.body.derivative()
-        theta = math.fmod(seg.theta0 + seg.omega * s, TWO_PI)
-        return seg.strip(s), strip_v(s), seg.body(s), body_v(s), theta
+        xe, ve = seg.strip.value_and_slope(s)
+        xb, vb = seg.body.value_and_slope(s)
+        return xe, ve, xb, vb, math.fmod(seg.theta0 + seg.omega * s, TWO_PI)
 
     def _close(self, seg: Segment) -> None:
         if self._history is not None:

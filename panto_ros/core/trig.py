@@ -12,7 +12,7 @@ The search never relies on a sign change at sample points alone (that misses gra
 each interval of the sampling grid is either *certified* free of roots by a bound on the
 second derivative (linear interpolation error <= max|f''| h^2 / 8), *certified monotone* by
 a bound on the third derivative (then a sign change decides), or bisected. Roots are then
-refined with Brent's method to a few ulps.
+refined by bracketed Newton steps to round-off.
 """
 
 from __future__ import annotations
@@ -24,31 +24,32 @@ import numpy as np
 from scipy.optimize import brentq
 
 #: samples per period of the fastest component in the scan grid
-SAMPLES_PER_PERIOD = 16
+SAMPLES_PER_PERIOD = 8
 #: grid points evaluated per vectorised chunk
-CHUNK = 64
+CHUNK = 256
 #: bisection depth after which an interval is treated as a tangency at round-off level
 MAX_DEPTH = 48
+EPS = float(np.finfo(float).eps)
+_STEPS = np.arange(CHUNK + 1, dtype=float)
 
 
 class TrigSum:
     """``c + sum_j (a_j + p_j s) cos(w_j s) + (b_j + q_j s) sin(w_j s)``, s >= 0."""
 
-    __slots__ = ('c', 'w', 'a', 'b', 'p', 'q', 'secular', '_w_np', '_a_np', '_b_np')
+    __slots__ = ('c', 'w', 'a', 'b', 'p', 'q', 'secular', '_np', '_derivative')
 
     def __init__(self, c: float, w: Sequence[float], a: Sequence[float], b: Sequence[float],
                  p: Sequence[float] | None = None, q: Sequence[float] | None = None) -> None:
         n = len(w)
         self.c = float(c)
-        self.w = tuple(float(x) for x in w)
-        self.a = tuple(float(x) for x in a)
-        self.b = tuple(float(x) for x in b)
-        self.p = tuple(float(x) for x in p) if p is not None else (0.0,) * n
-        self.q = tuple(float(x) for x in q) if q is not None else (0.0,) * n
+        self.w = tuple(w)
+        self.a = tuple(a)
+        self.b = tuple(b)
+        self.p = tuple(p) if p is not None else (0.0,) * n
+        self.q = tuple(q) if q is not None else (0.0,) * n
         self.secular = any(self.p) or any(self.q)
-        self._w_np = np.array(self.w)
-        self._a_np = np.array(self.a)
-        self._b_np = np.array(self.b)
+        self._np: tuple[np.ndarray, ...] | None = None
+        self._derivative: TrigSum | None = None
 
     def __call__(self, s: float) -> float:
         """Value at one local time s (pure-Python scalar evaluation)."""
@@ -62,25 +63,62 @@ class TrigSum:
                 total += a * cos(w * s) + b * sin(w * s)
         return total
 
+    def value_and_slope(self, s: float) -> tuple[float, float]:
+        """f(s) and f'(s) at one local time, sharing the trigonometric evaluations."""
+        value, slope = self.c, 0.0
+        cos, sin = math.cos, math.sin
+        for w, a, b, p, q in zip(self.w, self.a, self.b, self.p, self.q):
+            cw, sw = cos(w * s), sin(w * s)
+            amp_a, amp_b = a + p * s, b + q * s
+            value += amp_a * cw + amp_b * sw
+            slope += (p + w * amp_b) * cw + (q - w * amp_a) * sw
+        return value, slope
+
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        if self._np is None:
+            self._np = tuple(np.array(x, dtype=float)
+                             for x in (self.w, self.a, self.b, self.p, self.q))
+        return self._np
+
+    def values_and_slopes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """f and f' at an array of local times, sharing the trigonometric evaluations."""
+        w, a, b, p, q = self._arrays()
+        phase = np.multiply.outer(s, w)
+        cos, sin = np.cos(phase), np.sin(phase)
+        if self.secular:
+            amp_a = a + np.multiply.outer(s, p)
+            amp_b = b + np.multiply.outer(s, q)
+            return (self.c + (amp_a * cos + amp_b * sin).sum(axis=-1),
+                    ((p + w * amp_b) * cos + (q - w * amp_a) * sin).sum(axis=-1))
+        return self.c + cos @ a + sin @ b, cos @ (w * b) - sin @ (w * a)
+
     def values(self, s: np.ndarray) -> np.ndarray:
         """Values at an array of local times."""
-        phase = np.multiply.outer(s, self._w_np)
+        w, a, b, p, q = self._arrays()
+        phase = np.multiply.outer(s, w)
         if self.secular:
-            amp_a = self._a_np + np.multiply.outer(s, np.array(self.p))
-            amp_b = self._b_np + np.multiply.outer(s, np.array(self.q))
+            amp_a = a + np.multiply.outer(s, p)
+            amp_b = b + np.multiply.outer(s, q)
             return self.c + (amp_a * np.cos(phase) + amp_b * np.sin(phase)).sum(axis=-1)
-        return self.c + np.cos(phase) @ self._a_np + np.sin(phase) @ self._b_np
+        return self.c + np.cos(phase) @ a + np.sin(phase) @ b
 
     def derivative(self) -> TrigSum:
-        """d/ds of this sum (again a TrigSum)."""
+        """d/ds of this sum (again a TrigSum; computed once and cached)."""
+        if self._derivative is not None:
+            return self._derivative
         w, a, b, p, q = self.w, self.a, self.b, self.p, self.q
-        return TrigSum(
+        if not self.secular:
+            self._derivative = TrigSum(0.0, w, [wj * bj for wj, bj in zip(w, b)],
+                                       [-wj * aj for wj, aj in zip(w, a)])
+            return self._derivative
+        self._derivative = TrigSum(
             0.0, w,
             [pj + wj * bj for wj, bj, pj in zip(w, b, p)],
             [qj - wj * aj for wj, aj, qj in zip(w, a, q)],
             [wj * qj for wj, qj in zip(w, q)],
             [-wj * pj for wj, pj in zip(w, p)],
         )
+        return self._derivative
 
     def bound(self, s_max: float) -> float:
         """Upper bound of |f(s) - c| on 0 <= s <= s_max."""
@@ -96,47 +134,90 @@ class TrigSum:
                     if a or b or p or q), default=0.0)
 
 
-class _Search:
-    """State of one first-crossing search: f and its derivatives with their bounds."""
 
-    __slots__ = ('f', 'd1', 'd2', 'd3', 'l2', 'l3', 'scale')
+class _Search:
+    """State of one first-crossing search: f, f' and bounds of f', f'', f''', f''''.
+
+    For a sum without secular terms the bound of the k-th derivative is
+    sum_j |(a_j, b_j)| w_j^k; with secular terms the derivative sums are formed explicitly.
+    """
+
+    __slots__ = ('f', 'd1', 'bounds', 'scale')
 
     def __init__(self, f: TrigSum, s_max: float) -> None:
         self.f = f
         self.d1 = f.derivative()
-        self.d2 = self.d1.derivative()
-        self.d3 = self.d2.derivative()
-        self.l2 = self.d2.bound(s_max)
-        self.l3 = self.d3.bound(s_max)
+        if f.secular:
+            d2 = self.d1.derivative()
+            d3 = d2.derivative()
+            self.bounds = (self.d1.bound(s_max), d2.bound(s_max), d3.bound(s_max),
+                           d3.derivative().bound(s_max))
+        else:
+            amps = [(math.hypot(a, b), abs(w)) for w, a, b in zip(f.w, f.a, f.b)]
+            self.bounds = tuple(sum(m * w ** k for m, w in amps) for k in (1, 2, 3, 4))
         self.scale = abs(f.c) + f.bound(s_max)
+
+    def taylor_at_zero(self) -> tuple[float, float, float, float]:
+        """f(0), f'(0), f''(0), f'''(0)."""
+        f = self.f
+        if f.secular:
+            d2 = self.d1.derivative()
+            return f(0.0), self.d1(0.0), d2(0.0), d2.derivative()(0.0)
+        return (f.c + sum(f.a),
+                sum(w * b for w, b in zip(f.w, f.b)),
+                -sum(w * w * a for w, a in zip(f.w, f.a)),
+                -sum(w * w * w * b for w, b in zip(f.w, f.b)))
 
     def interval(self, a: float, b: float, fa: float, fb: float, da: float, db: float,
                  depth: int) -> float | None:
         """First s in (a, b] with f(s) < 0, given f(a) >= 0; None if there is none."""
-        width = b - a
-        if min(fa, fb) - self.l2 * width * width / 8.0 > 0.0:
+        width2 = (b - a) * (b - a) / 8.0
+        if min(fa, fb) - self.bounds[1] * width2 > 0.0:
             return None                                     # certified positive
-        if da * db > 0.0 and min(abs(da), abs(db)) > self.l3 * width * width / 8.0:
+        if da * db > 0.0 and min(abs(da), abs(db)) > self.bounds[2] * width2:
             if fb >= 0.0:                                   # monotone, both ends >= 0
                 return None
-            return self._refine(a, b, fa)                   # monotone, one sign change
-        if depth >= MAX_DEPTH or width <= 4e-16 * max(1.0, abs(b)):
-            return self._refine(a, b, fa) if fb < 0.0 else None
+            return self._refine(a, b, fa, fb)               # monotone, one sign change
+        if depth >= MAX_DEPTH or b - a <= 4e-16 * max(1.0, abs(b)):
+            return self._refine(a, b, fa, fb) if fb < 0.0 else None
         mid = 0.5 * (a + b)
-        fm, dm = self.f(mid), self.d1(mid)
-        if fm < 0.0:
-            left = self.interval(a, mid, fa, fm, da, dm, depth + 1)
-            return left if left is not None else self._refine(a, mid, fa)
+        fm, dm = self.f.value_and_slope(mid)
         left = self.interval(a, mid, fa, fm, da, dm, depth + 1)
         if left is not None:
             return left
+        if fm < 0.0:
+            return self._refine(a, mid, fa, fm)
         return self.interval(mid, b, fm, fb, dm, db, depth + 1)
 
-    def _refine(self, a: float, b: float, fa: float) -> float:
-        """Root of f in [a, b] where f(a) >= 0 > f(b), to a few ulps."""
+    def _refine(self, a: float, b: float, fa: float, fb: float) -> float:
+        """Root of f in [a, b] where f(a) >= 0 > f(b), to round-off.
+
+        Newton steps on the closed form, safeguarded by the bracket (bisection whenever a
+        step leaves it); Brent's method as a fallback if that has not converged.
+        """
         if fa <= 0.0:
             return a
-        return brentq(self.f, a, b, xtol=1e-300, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+        f = self.f
+        lo, hi = a, b
+        x = a + (b - a) * fa / (fa - fb)
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        noise = 8.0 * EPS * self.scale
+        for _ in range(60):
+            fx, dx = f.value_and_slope(x)
+            if abs(fx) <= noise:
+                return x                                    # zero to round-off here
+            if fx > 0.0:
+                lo = x
+            else:
+                hi = x
+            if hi - lo <= 2.0 * EPS * max(abs(hi), 1e-300):
+                return hi
+            x_new = x - fx / dx if dx != 0.0 else math.inf
+            if not lo < x_new < hi:
+                x_new = 0.5 * (lo + hi)
+            x = x_new
+        return float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * EPS, maxiter=200))
 
 
 def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = None,
@@ -149,8 +230,7 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
     """
     if s_to <= s_from:
         return None, s_from
-    bound = f.bound(s_to)
-    if f.c - bound > 0.0:
+    if f.c - f.bound(s_to) > 0.0:
         return None, s_to                                   # never reaches zero
     w_max = f.max_frequency
     h = step if step is not None else (
@@ -163,19 +243,20 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
             return 0.0, 0.0                                 # f goes negative at once
         start = min(lead, s_to)
     s0 = start
+    chunk = 16
+    margin = search.bounds[1] * h * h / 8.0     # linear interpolation error bound, |f''| h^2/8
     while s0 < s_to:
-        n = min(CHUNK, max(1, math.ceil((s_to - s0) / h)))
-        grid = s0 + h * np.arange(n + 1)
+        n = min(chunk, max(1, math.ceil((s_to - s0) / h)))
+        chunk = min(4 * chunk, CHUNK)
+        grid = s0 + h * _STEPS[:n + 1]
         grid[-1] = min(grid[-1], s_to)
-        fv = f.values(grid)
-        cert = np.minimum(fv[:-1], fv[1:]) - search.l2 * np.diff(grid) ** 2 / 8.0 > 0.0
+        fv, dv = f.values_and_slopes(grid)
+        cert = np.minimum(fv[:-1], fv[1:]) > margin
         if not cert.all():
-            dv = search.d1.values(grid)
-            if fv[0] < 0.0:
-                fv[0] = 0.0                                 # round-off at the start
-            for i in np.flatnonzero(~cert):
-                root = search.interval(grid[i], grid[i + 1], fv[i], fv[i + 1], dv[i],
-                                       dv[i + 1], 0)
+            fv[0] = max(fv[0], 0.0)                         # round-off at the start
+            g, fl, dl = grid.tolist(), fv.tolist(), dv.tolist()
+            for i in np.flatnonzero(~cert).tolist():
+                root = search.interval(g[i], g[i + 1], fl[i], fl[i + 1], dl[i], dl[i + 1], 0)
                 if root is not None:
                     return root, root
         s0 = float(grid[-1])
@@ -190,14 +271,12 @@ def _leading_term(search: _Search) -> float | None:
     remainder bound up to the returned local time.
     """
     f = search.f
-    tol = 64.0 * np.finfo(float).eps * max(search.scale, 1.0)
-    f0 = f(0.0)
+    tol = 64.0 * EPS * max(search.scale, 1.0)
+    f0, *derivs = search.taylor_at_zero()
     if f0 > tol:
         return 0.0
-    derivs = (search.d1(0.0), search.d2(0.0), search.d3(0.0))
-    bounds = (search.l2, search.l3, search.d3.derivative().bound(0.0))
     w = max(f.max_frequency, 1.0)
-    for k, (dk, lk) in enumerate(zip(derivs, bounds), start=1):
+    for k, (dk, lk) in enumerate(zip(derivs, search.bounds[1:]), start=1):
         if abs(dk) <= tol * w ** k:
             continue
         if dk < 0.0:
