@@ -289,7 +289,11 @@ class ImpactOscillator:
         return self._drain(start_t, t_end)
 
     def set_speed(self, speed_mps: float) -> list[Impact]:
-        """Change the running speed now (phase continuous); returns an impact if one results."""
+        """Change the running speed now (phase continuous).
+
+        Returns the impact(s) the speed step causes in contact (the line's velocity jump);
+        they are not reported again by ``advance_to``.
+        """
         check_speed(speed_mps)
         omega = self.sc.omega(speed_mps)
         seg = self._seg
@@ -303,7 +307,9 @@ class ImpactOscillator:
             self._open(self._flight(omega, theta, xe, ve, xb, vb))
         else:
             self._open(self._touch(omega, theta, ve, xb, vb, ImpactCause.SPEED_CHANGE))
-        return self._impacts[n_before:]
+        new = self._impacts[n_before:]
+        del self._impacts[n_before:]
+        return new
 
     def state(self) -> StateSamples:
         """The current state as a one-sample StateSamples."""
