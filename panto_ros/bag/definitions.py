@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import struct
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -48,6 +49,7 @@ __all__ = [
     'package_share',
     'parse_msg_dependencies',
     'split_type',
+    'stamp_ns',
     'type_hash',
 ]
 
@@ -329,3 +331,28 @@ def leading_stamp(definition: MessageDefinition) -> StampKind:
         header=first in ('std_msgs/Header', 'std_msgs/msg/Header'),
         time=first in ('builtin_interfaces/Time', 'builtin_interfaces/msg/Time'),
     )
+
+
+_STAMP = {b'\x00\x01': struct.Struct('<iI'), b'\x00\x00': struct.Struct('>iI')}
+
+
+def stamp_ns(data: bytes) -> int | None:
+    """Read the leading stamp (``sec``, ``nanosec``) of a stamped message from its CDR bytes.
+
+    Valid for types whose first field is a ``std_msgs/Header`` or a
+    ``builtin_interfaces/Time`` (see :func:`panto_ros.bag.definitions.leading_stamp`):
+    the stamp then sits right after the 4-byte encapsulation header.
+
+    Args:
+        data: CDR bytes with encapsulation header.
+
+    Returns:
+        The stamp [ns], or ``None`` when the bytes are too short, of an unknown
+        encapsulation, or the stamp is negative.
+    """
+    layout = _STAMP.get(bytes(data[:2]))
+    if layout is None or len(data) < 4 + layout.size:
+        return None
+    sec, nanosec = layout.unpack_from(data, 4)
+    value = sec * 1_000_000_000 + nanosec
+    return value if value >= 0 else None

@@ -1,0 +1,137 @@
+"""What the bag layer needs from rclpy: QoS conversions and message classes.
+
+Imported by the recorder node and the player only (the rest of :mod:`panto_ros.bag`
+works without rclpy).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from typing import Any
+
+from rclpy.duration import Duration
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    LivelinessPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+from panto_ros.bag.definitions import split_type
+from panto_ros.bag.errors import BagTypeError
+from panto_ros.bag.metadata import INFINITE_DURATION, QosProfile
+
+__all__ = [
+    'adapted_subscription_qos',
+    'message_class',
+    'playback_qos',
+    'qos_from_rclpy',
+]
+
+# Durations at or beyond this many seconds are "infinite" whatever the rmw reports
+# (Fast DDS: 0x7fffffff s; rmw: RMW_DURATION_INFINITE = 9223372036.854775807 s).
+_INFINITE_S = 0x7FFFFFFF
+
+
+def _duration(value: Duration) -> tuple[int, int]:
+    ns = value.nanoseconds
+    if ns >= _INFINITE_S * 10**9:
+        return INFINITE_DURATION
+    return ns // 10**9, ns % 10**9
+
+
+def _policy_name(value: Any) -> str:
+    return str(getattr(value, 'name', value)).lower()
+
+
+def qos_from_rclpy(profile: QoSProfile) -> QosProfile:
+    """An rclpy profile (e.g. a publisher's, from the graph) as a bag QoS record."""
+    return QosProfile(
+        history=_policy_name(profile.history),
+        depth=int(profile.depth),
+        reliability=_policy_name(profile.reliability),
+        durability=_policy_name(profile.durability),
+        deadline=_duration(profile.deadline),
+        lifespan=_duration(profile.lifespan),
+        liveliness=_policy_name(profile.liveliness),
+        liveliness_lease_duration=_duration(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+
+
+def adapted_subscription_qos(offered: Sequence[QosProfile]) -> QoSProfile:
+    """The recorder's subscription QoS for a topic, adapted to its publishers (as rosbag2).
+
+    Reliable unless a publisher is best effort (a reliable reader would not match it);
+    transient local when every publisher is (so the latched command is received); always
+    keep-all, so the reader's history never overwrites a message the callback has not
+    taken yet in as-fast-as-possible runs (reliable publishers are then flow-controlled
+    instead of losing data).
+
+    Args:
+        offered: The publishers' profiles (may be empty).
+
+    Returns:
+        The profile to subscribe with.
+    """
+    best_effort = any(p.reliability == 'best_effort' for p in offered)
+    latched = bool(offered) and all(p.durability == 'transient_local' for p in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL,
+        depth=1,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def playback_qos(offered: Sequence[QosProfile]) -> QoSProfile:
+    """The player's publisher QoS: the recorded publisher's, or rosbag2's fallback.
+
+    rosbag2 plays a topic recorded without QoS with depth 10, reliable, volatile; a
+    recorded profile is used as offered, except that the history depth is at least 1000 so
+    that fast playback is not throttled by a short writer history.
+    """
+    if not offered:
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=10,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.VOLATILE,
+        )
+    first = offered[0]
+    reliability = (
+        ReliabilityPolicy.BEST_EFFORT
+        if first.reliability == 'best_effort'
+        else ReliabilityPolicy.RELIABLE
+    )
+    durability = (
+        DurabilityPolicy.TRANSIENT_LOCAL
+        if first.durability == 'transient_local'
+        else DurabilityPolicy.VOLATILE
+    )
+    history = HistoryPolicy.KEEP_ALL if first.history == 'keep_all' else HistoryPolicy.KEEP_LAST
+    return QoSProfile(
+        history=history,
+        depth=max(int(first.depth), 1000),
+        reliability=reliability,
+        durability=durability,
+        liveliness=LivelinessPolicy.AUTOMATIC,
+    )
+
+
+def message_class(type_name: str) -> type:
+    """The Python class of a message type, e.g. ``panto_msgs/msg/PantographState``.
+
+    Raises:
+        BagTypeError: The name is invalid or the interface package is not installed.
+    """
+    try:
+        package, namespace, name = split_type(type_name)
+        module = importlib.import_module(f'{package}.{namespace}')
+        return getattr(module, name)  # type: ignore[no-any-return]
+    except (ValueError, ImportError, AttributeError) as exc:
+        raise BagTypeError(
+            f'message type {type_name!r} is not installed in this environment ({exc})'
+        ) from exc
