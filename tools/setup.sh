@@ -29,12 +29,15 @@ colcon_filter() {
 t0=$(date +%s)
 
 # --- 1. virtual environment -------------------------------------------------------------
+# A venv is usable when its python runs with pip, and its scripts name this location
+# (a copied or moved checkout keeps scripts pointing at the old one).
 venv_ok() {
-  [[ -x "$VENV/bin/python" ]] && "$VENV/bin/python" -c 'import sys, pip' >/dev/null 2>&1
+  [[ -x "$VENV/bin/python" ]] && "$VENV/bin/python" -c 'import sys, pip' >/dev/null 2>&1 \
+    && [[ "$(head -n1 "$VENV/bin/pip" 2>/dev/null)" == "#!$VENV/bin/python"* ]]
 }
 if ! venv_ok; then
   if [[ -e "$VENV" ]]; then
-    say "removing broken or half-created $VENV"
+    say "removing broken, half-created or moved $VENV"
     rm -rf "$VENV"
   fi
   ver="$("$PY_SRC" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
