@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Source this file (bash) for a shell with the panto_ros environment:
 #
 #   source tools/env.sh
