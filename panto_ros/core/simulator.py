@@ -395,7 +395,8 @@ class ImpactOscillator:
                     else self._flight(omega, theta, xt, vt, xb, vb))
         approach = -rel
         rebound = alpha * approach
-        chatter_end = force > 0.0 and rebound * rebound * sc.mu < 2.0 * force * ZENO_GAP
+        chatter_end = (rebound > 0.0 and force > 0.0
+                       and rebound * rebound * sc.mu < 2.0 * force * ZENO_GAP)
         after = vt if chatter_end or rebound == 0.0 else vt + rebound
         loss = 0.5 * sc.mu * approach * approach * (1.0 if chatter_end else 1.0 - alpha * alpha)
         self._record_impact(approach, ve, after, vt, omega, cause, chatter_end, loss)
