@@ -425,12 +425,17 @@ class McapFile:
         """Walk the data section in file order, yielding schemas, channels and messages.
 
         Yields:
-            ``('schema', Schema)``, ``('channel', Channel)`` or ``('message', RawRecord)``.
+            ``('schema', Schema)``, ``('channel', Channel)``, ``('message', RawRecord)``,
+            and last ``('problem', str)`` if the walk ended early on damaged data.
         """
         _, data_start = self._header()
         for kind, item in self._data_items(data_start):
             if kind in ('schema', 'channel', 'message'):
                 yield kind, item
+            elif kind == 'end':
+                problem = item[0]  # type: ignore[index]
+                if problem is not None:
+                    yield 'problem', problem
 
 
 def _message(body: bytes) -> RawRecord:

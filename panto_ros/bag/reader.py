@@ -315,10 +315,17 @@ class BagReader:
             wanted = set(topics)
             for name in wanted:
                 self.topic(name)
-        for file, _ in self._files:
+        for file, scan in self._files:
             channel_topics: dict[int, str] = {}
             for kind, item in file.messages():
-                if kind == 'channel':
+                if kind == 'problem':
+                    if scan.complete or item != scan.problem:
+                        # Damage the summary did not show: say so, never stop silently.
+                        problem = f'{item} (the summary promised more messages)'
+                        if problem not in self._problems:
+                            self._problems.append(problem)
+                        warnings.warn(problem, BagWarning, stacklevel=2)
+                elif kind == 'channel':
                     channel_topics[item.id] = item.topic  # type: ignore[attr-defined]
                 elif kind == 'message':
                     record: RawRecord = item  # type: ignore[assignment]

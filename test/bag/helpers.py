@@ -55,6 +55,9 @@ class SampleBag(NamedTuple):
     counts: dict[str, int]
     state_stamps_ns: list[int]
     log_ns: list[int]
+    #: The CDR bytes written for each state (rclpy leaves CDR padding bytes unset, so
+    #: serializing the same message twice need not give the same bytes).
+    state_data: list[bytes]
 
 
 #: Receive-time origin of the sample bags [ns since the epoch].
@@ -72,6 +75,7 @@ def write_sample_bag(
     reliable = QosProfile(history='keep_last', depth=1000)
     stamps: list[int] = []
     logs: list[int] = []
+    datas: list[bytes] = []
     with BagWriter(path, **options) as writer:
         state = writer.add_topic(
             '/panto/state', 'panto_msgs/msg/PantographState', offered_qos_profiles=[reliable]
@@ -87,14 +91,15 @@ def write_sample_bag(
             log = T0_NS + i * 20_000
             stamps.append(stamp)
             logs.append(log)
-            writer.write(state, serialize(state_msg(i, stamp)), log_ns=log, publish_ns=stamp)
+            datas.append(serialize(state_msg(i, stamp)))
+            writer.write(state, datas[-1], log_ns=log, publish_ns=stamp)
             if i in impact_at:
                 data = serialize(impact_msg(i, stamp))
                 writer.write(impact, data, log_ns=log + 1, publish_ns=stamp)
             if i < strings:
                 writer.write(chatter, serialize(String(data=f'hello {i}')), log_ns=log + 2)
     counts = dict(writer.counts)
-    return SampleBag(path, counts, stamps, logs)
+    return SampleBag(path, counts, stamps, logs, datas)
 
 
 class CliResult(NamedTuple):

@@ -76,14 +76,12 @@ def test_records_are_rosbag2s(sample_bag: SampleBag) -> None:
 def test_message_times_and_bytes_kept(sample_bag: SampleBag) -> None:
     from mcap.reader import make_reader
 
-    from .helpers import serialize, state_msg
-
     with (sample_bag.path / 'sample_0.mcap').open('rb') as stream:
         messages = [m for _, c, m in make_reader(stream).iter_messages(topics=['/panto/state'])]
     assert [m.log_time for m in messages] == sample_bag.log_ns
     assert [m.publish_time for m in messages] == sample_bag.state_stamps_ns
     assert all(m.sequence == 0 for m in messages)
-    assert messages[7].data == serialize(state_msg(7, sample_bag.state_stamps_ns[7]))
+    assert [m.data for m in messages] == sample_bag.state_data
 
 
 def test_rosbag2_metadata_record_is_final(sample_bag: SampleBag) -> None:
