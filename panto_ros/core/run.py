@@ -17,6 +17,8 @@ from panto_ros.core.simulator import (
     ImpactOscillator, InitialState, Impact, StateSamples, Trajectory, Transition)
 from panto_ros.core.theory import critical_speeds
 
+#: railway practice counts losses of contact of at least 5 ms as arcs (EN 50317)
+ARC_MIN_DURATION_S = 0.005
 #: Gauss-Legendre nodes per quadrature panel of the line's work
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 
@@ -72,11 +74,21 @@ class SimulationResult:
         return out
 
     def contact_losses(self) -> list[tuple[float, float]]:
-        """(separation [s], restoring contact [s]) of each loss of contact (flight stretch).
+        """(start [s], end [s]) of each loss of contact: a free flight of the strip.
 
-        A flight still open at the end of the run ends at the run's end.
+        A loss starts when the strip leaves the line (separation from contact, or the
+        rebound of an impact) and ends when it touches the line again (the next impact) or
+        at the end of the run. Each impact thus ends one loss, and a rebound starts the next.
         """
-        return [(a, b) for a, b, contact in self.intervals() if not contact]
+        times = np.array([i.t_s for i in self.impacts])
+        out: list[tuple[float, float]] = []
+        for a, b, contact in self.intervals():
+            if contact:
+                continue
+            inner = times[(times > a) & (times < b)].tolist()
+            edges = [a, *inner, b]
+            out += list(zip(edges[:-1], edges[1:]))
+        return out
 
     @property
     def final_in_contact(self) -> bool:
@@ -116,11 +128,15 @@ class SimulationResult:
         crit = critical_speeds(self.params)
         losses = self.contact_losses()
         flight_time = sum(b - a for a, b in losses)
+        arcs = [(a, b) for a, b in losses if b - a >= ARC_MIN_DURATION_S]
         return {
             'duration_s': self.duration_s,
             'n_impacts': len(self.impacts),
             'n_chatter_ends': sum(1 for i in self.impacts if i.chatter_end),
             'n_contact_losses': len(losses),
+            'n_arcs': len(arcs),
+            'arcing_percent': 100.0 * sum(b - a for a, b in arcs) / self.duration_s
+            if self.duration_s > 0 else 0.0,
             'loss_of_contact_percent': 100.0 * flight_time / self.duration_s
             if self.duration_s > 0 else 0.0,
             'final_in_contact': self.final_in_contact,

@@ -7,7 +7,7 @@ import pytest
 
 from panto_ros.core.parameters import PantographParameters
 from panto_ros.core.run import simulate
-from ivp_reference import run_reference
+from core.ivp_reference import run_reference
 
 TABLE1 = dict(m_e=10.0, m_b=3000.0, k_p=15000.0, k_s=30000.0, a=0.25e-3, lam=0.20, d_s=4e-3)
 
