@@ -41,6 +41,7 @@ from rcl_interfaces.msg import (
 )
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
@@ -52,7 +53,7 @@ from panto_ros.bag.definitions import full_definition, leading_stamp, stamp_ns, 
 from panto_ros.bag.errors import BagError, BagTypeError
 from panto_ros.bag.metadata import QosProfile
 from panto_ros.bag.ros import adapted_subscription_qos, message_class, qos_from_rclpy
-from panto_ros.bag.writer import BagWriter, Compression, TopicHandle
+from panto_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriter, Compression, TopicHandle
 
 __all__ = ['DEFAULT_TOPICS', 'Recorder', 'RecorderConfig', 'main', 'validate_config']
 
@@ -73,6 +74,7 @@ class RecorderConfig(NamedTuple):
         compression: ``zstd``, ``lz4`` or ``none`` (MCAP chunk compression).
         max_bag_size_bytes: Split size [bytes]; 0 = no split.
         max_bag_duration_s: Split duration [s]; 0 = no split.
+        chunk_size_bytes: Uncompressed MCAP chunk size [bytes].
     """
 
     topics: tuple[str, ...]
@@ -80,6 +82,7 @@ class RecorderConfig(NamedTuple):
     compression: str
     max_bag_size_bytes: int
     max_bag_duration_s: float
+    chunk_size_bytes: int = DEFAULT_CHUNK_SIZE
 
 
 def default_output(now: datetime.datetime | None = None) -> str:
@@ -106,6 +109,8 @@ def validate_config(config: RecorderConfig) -> str | None:
         return f'max_bag_size_bytes: {config.max_bag_size_bytes} is negative (0 = no split)'
     if not config.max_bag_duration_s >= 0:
         return f'max_bag_duration_s: {config.max_bag_duration_s} is negative (0 = no split)'
+    if config.chunk_size_bytes < 1024:
+        return f'chunk_size_bytes: {config.chunk_size_bytes} is below 1024'
     if not config.output.strip():
         return 'output: empty bag directory name'
     return None
@@ -134,6 +139,9 @@ class Recorder(Node):
     """
 
     def __init__(self, node_name: str = 'recorder', **kwargs: Any) -> None:
+        # Set first: if construction fails, rclpy still destroys the node (close() runs).
+        self._lock = threading.Lock()
+        self._closed = True
         super().__init__(node_name, **kwargs)
         self.declare_parameter(
             'topics',
@@ -187,6 +195,17 @@ class Recorder(Node):
                 read_only=True,
             ),
         )
+        self.declare_parameter(
+            'chunk_size_bytes',
+            DEFAULT_CHUNK_SIZE,
+            ParameterDescriptor(
+                type=ParameterType.PARAMETER_INTEGER,
+                description='Uncompressed MCAP chunk size [bytes] (rosbag2: 786432). A '
+                'recorder killed with SIGKILL loses at most the chunk being filled.',
+                integer_range=[IntegerRange(from_value=1024, to_value=2**31, step=0)],
+                read_only=True,
+            ),
+        )
         self.add_on_set_parameters_callback(self._on_set_parameters)
         topics = tuple(self.get_parameter('topics').value or ())
         config = RecorderConfig(
@@ -195,24 +214,25 @@ class Recorder(Node):
             compression=str(self.get_parameter('compression').value).lower(),
             max_bag_size_bytes=int(self.get_parameter('max_bag_size_bytes').value),
             max_bag_duration_s=float(self.get_parameter('max_bag_duration_s').value),
+            chunk_size_bytes=int(self.get_parameter('chunk_size_bytes').value),
         )
         reason = validate_config(config)
         if reason is not None:
             raise ValueError(f'recorder: invalid parameter: {reason}')
         self.config = config
         self._patterns = config.topics
-        self._lock = threading.Lock()
         self._recorded: dict[str, _Recorded] = {}
         self._received: dict[str, int] = {}
         self._skipped: set[str] = set()
-        self._closed = False
         self._writer = BagWriter(
             config.output,
             compression=config.compression,
             max_bag_size_bytes=config.max_bag_size_bytes,
             max_bag_duration_ns=round(config.max_bag_duration_s * 1e9),
+            chunk_size=config.chunk_size_bytes,
         )
         self._writer.open()
+        self._closed = False
         # One mutually exclusive group: the writer sees one callback at a time even under
         # a MultiThreadedExecutor (the lock also guards close() from another thread).
         self._group = MutuallyExclusiveCallbackGroup()
@@ -381,9 +401,12 @@ def main(args: list[str] | None = None) -> int:
         stop = _StopOnSignal()
         try:
             recorder = Recorder()
-        except (ValueError, BagError) as exc:
+        except (ValueError, ParameterException) as exc:
             get_logger('recorder').error(str(exc))
-            return 2 if isinstance(exc, ValueError) else 1
+            return 2
+        except BagError as exc:
+            get_logger('recorder').error(f'recorder: {exc}')
+            return 1
         executor = SingleThreadedExecutor()
         executor.add_node(recorder)
         try:
