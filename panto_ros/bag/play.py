@@ -113,6 +113,7 @@ class Player:
             reader.topic(name)
         if clock:
             names = [n for n in names if n != CLOCK_TOPIC]
+        names = [n for n in names if reader.topic(n).message_count]  # nothing to play else
         if not names:
             raise BagTopicError(f'{reader.path}: no topic to play')
         self._topics = names
@@ -134,8 +135,11 @@ class Player:
 
     @property
     def publishers(self) -> dict[str, Any]:
-        """The publishers by topic (for waiting on subscribers before :meth:`play`)."""
-        return dict(self._publishers)
+        """The publishers by topic, ``/clock`` included (to wait for subscribers first)."""
+        out = dict(self._publishers)
+        if self._clock_publisher is not None:
+            out[CLOCK_TOPIC] = self._clock_publisher
+        return out
 
     def play(self, *, should_stop: Callable[[], bool] = lambda: False) -> PlayStats:
         """Publish every message at its time; return what was published.

@@ -65,9 +65,18 @@ T0_NS = 1_765_000_000_000_000_000
 
 
 def write_sample_bag(
-    path: Path, *, states: int = 500, impacts: int = 20, strings: int = 30, **options: Any
+    path: Path,
+    *,
+    states: int = 500,
+    impacts: int = 20,
+    strings: int = 30,
+    prefix: str = '',
+    **options: Any,
 ) -> SampleBag:
-    """A bag with /panto/state (1 kHz sim time), /panto/impact and /chatter (std_msgs)."""
+    """A bag with /panto/state (1 kHz sim time), /panto/impact and /chatter (std_msgs).
+
+    ``prefix`` is put before every topic name (e.g. a unique one for playback tests).
+    """
     from std_msgs.msg import String
 
     from panto_ros.bag import BagWriter, QosProfile
@@ -78,12 +87,16 @@ def write_sample_bag(
     datas: list[bytes] = []
     with BagWriter(path, **options) as writer:
         state = writer.add_topic(
-            '/panto/state', 'panto_msgs/msg/PantographState', offered_qos_profiles=[reliable]
+            f'{prefix}/panto/state',
+            'panto_msgs/msg/PantographState',
+            offered_qos_profiles=[reliable],
         )
         impact = writer.add_topic(
-            '/panto/impact', 'panto_msgs/msg/ImpactEvent', offered_qos_profiles=[reliable]
+            f'{prefix}/panto/impact',
+            'panto_msgs/msg/ImpactEvent',
+            offered_qos_profiles=[reliable],
         )
-        chatter = writer.add_topic('/chatter', 'std_msgs/msg/String')
+        chatter = writer.add_topic(f'{prefix}/chatter', 'std_msgs/msg/String')
         every = max(1, states // max(1, impacts))
         impact_at = set(list(range(0, states, every))[:impacts])
         for i in range(states):
