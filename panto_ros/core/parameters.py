@@ -49,7 +49,7 @@ def check_range(name: str, value: float) -> None:
 
 
 #: restitution chosen from the Figure 2 evidence, see docs/restitution.md
-DEFAULT_RESTITUTION = 0.3
+DEFAULT_RESTITUTION = 0.2
 
 
 @dataclass(frozen=True, slots=True)

@@ -381,18 +381,24 @@ class ImpactOscillator:
 
     def _touch(self, omega: float, theta: float, ve: float, xb: float, vb: float,
                cause: ImpactCause) -> Segment:
-        """The strip is at the line with velocity ``ve``: impact, stick or separate."""
+        """The strip is at the line with velocity ``ve``: impact, stick or separate.
+
+        A relative velocity too small to open a resolvable gap (apex below ZENO_GAP) counts
+        as none: the strip then sticks if the line can hold it, else leaves with the line's
+        velocity (the contact force decides, the gap's curvature carries it away).
+        """
         sc, alpha = self.sc, self._alpha
         vt = sc.epsilon * omega * math.cos(theta)
         rel = ve - vt                                     # gap rate, < 0 approaching
-        scale = max(abs(vt), abs(ve), 1e-300)
         xt = self._line_x(theta)
-        if rel > 1e-14 * scale:                           # receding: free flight at once
-            return self._flight(omega, theta, xt, ve, xb, vb)
         force = required_contact_force(sc, omega, theta, xb)
-        if rel >= -1e-14 * scale:                         # no relative velocity
+        negligible = (abs(rel) <= 1e-14 * max(abs(vt), abs(ve))
+                      or rel * rel * sc.mu <= 2.0 * abs(force) * ZENO_GAP)
+        if negligible:
             return (self._contact(omega, theta, xb, vb) if force >= 0.0
                     else self._flight(omega, theta, xt, vt, xb, vb))
+        if rel > 0.0:                                     # receding: free flight at once
+            return self._flight(omega, theta, xt, ve, xb, vb)
         approach = -rel
         rebound = alpha * approach
         chatter_end = (rebound > 0.0 and force > 0.0
