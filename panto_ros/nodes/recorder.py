@@ -15,8 +15,10 @@ adapted to the publishers (reliable unless a publisher is best effort; transient
 when all publishers are, so the latched ``/panto/speed_cmd`` is received) and keep-all so
 that nothing is dropped in as-fast-as-possible runs.
 
-SIGINT and SIGTERM stop ``main``'s spin loop; the bag is finished (MCAP summary,
-indexes, footer and the final metadata.yaml) in ``finally``, with both signals blocked.
+SIGINT and SIGTERM stop ``main``'s spin loop; the messages the middleware received
+before the signal are then taken (:meth:`Recorder.drain`), and the bag is finished (MCAP
+summary, indexes, footer and the final metadata.yaml) in ``finally``, with both signals
+blocked.
 In a bringup, call :meth:`Recorder.close` (destroying the node closes it too).
 """
 
@@ -63,6 +65,10 @@ DEFAULT_TOPICS = ('/panto/', '/clock', '/diagnostics')
 DISCOVERY_PERIOD_S = 0.1
 #: Longest wait of one spin of ``main`` (bounds the reaction time to a signal) [s].
 SPIN_PERIOD_S = 0.05
+#: At a stop, messages received before it are taken until a spin this long brings none [s]
+DRAIN_IDLE_S = 0.05
+#: ... or this much time has passed [s].
+DRAIN_MAX_S = 5.0
 
 
 class RecorderConfig(NamedTuple):
@@ -224,6 +230,7 @@ class Recorder(Node):
         self._recorded: dict[str, _Recorded] = {}
         self._received: dict[str, int] = {}
         self._skipped: set[str] = set()
+        self._cutoff_ns = 2**63  # receive times after this are not recorded (see drain)
         self._writer = BagWriter(
             config.output,
             compression=config.compression,
@@ -254,6 +261,36 @@ class Recorder(Node):
     def bag_path(self) -> Path:
         """The bag directory being written."""
         return self._writer.path
+
+    def drain(
+        self, executor: Any, *, until_ns: int | None = None, max_s: float = DRAIN_MAX_S
+    ) -> int:
+        """Take what the middleware received before ``until_ns``; call before :meth:`close`.
+
+        From now on, messages received (rmw receive time) after ``until_ns`` are not
+        recorded. ``executor`` is spun until a round brings no message received before
+        it, or ``max_s`` [s] of wall time pass. So a stop keeps every message that had
+        reached the recorder's process, and nothing after.
+
+        Args:
+            executor: The executor the recorder is in.
+            until_ns: Cut-off [ns since the epoch]; default now.
+            max_s: Longest drain [s].
+
+        Returns:
+            The number of messages taken.
+        """
+        with self._lock:
+            self._cutoff_ns = time.time_ns() if until_ns is None else until_ns
+        start = before = sum(self.received.values())
+        deadline = time.monotonic() + max_s
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=DRAIN_IDLE_S)
+            now = sum(self.received.values())
+            if now == before:
+                break
+            before = now
+        return before - start
 
     @property
     def received(self) -> dict[str, int]:
@@ -354,7 +391,7 @@ class Recorder(Node):
         received = int(info.get('received_timestamp') or 0) or time.time_ns()
         sent = int(info.get('source_timestamp') or 0) or received
         with self._lock:
-            if self._closed:
+            if self._closed or received > self._cutoff_ns:
                 return
             recorded = self._recorded[name]
             publish = stamp_ns(data) if recorded.header else None
@@ -378,13 +415,15 @@ class _StopOnSignal:
 
     def __init__(self) -> None:
         self.signum: int | None = None
+        self.time_ns = 0
         self._previous = {
             sig: signal.signal(sig, self._handle) for sig in (signal.SIGINT, signal.SIGTERM)
         }
 
     def _handle(self, signum: int, frame: object) -> None:
         del frame
-        self.signum = signum
+        if self.signum is None:
+            self.signum, self.time_ns = signum, time.time_ns()
 
     def restore(self) -> None:
         for sig, handler in self._previous.items():
@@ -419,6 +458,8 @@ def main(args: list[str] | None = None) -> int:
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
             stop.restore()
             try:
+                if rclpy.ok():
+                    recorder.drain(executor, until_ns=stop.time_ns or None)
                 recorder.close()
             except BagError as exc:
                 get_logger('recorder').error(str(exc))

@@ -228,8 +228,9 @@ def test_signal_mid_run_keeps_every_received_message(
     assert counts == logged  # everything received is in the bag
     assert counts[f'{base}/impact'] == n_impacts  # the finished burst, exactly
     got = counts[f'{base}/state']
-    # Only messages still in flight when the signal came may be missing (2 ms apart).
-    assert sent_before_signal - 50 <= got <= sent[0]
+    # Everything received before the signal is kept, nothing after: only messages still
+    # in flight on the loopback when the signal came may be missing (they are 2 ms apart).
+    assert sent_before_signal - 25 <= got <= sent[0]
     sequence = read_arrays(out, f'{base}/state', fields=['sequence'])['sequence']
     assert list(sequence) == list(range(got))  # no gap: nothing received was dropped
     meta = load_metadata(out)
