@@ -30,7 +30,6 @@ CHUNK = 256
 #: bisection depth after which an interval is treated as a tangency at round-off level
 MAX_DEPTH = 48
 EPS = float(np.finfo(float).eps)
-_STEPS = np.arange(CHUNK + 1, dtype=float)
 
 
 class TrigSum:
@@ -224,43 +223,62 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
                    ) -> tuple[float | None, float]:
     """First local time in (s_from, s_to] at which ``f`` becomes negative.
 
-    ``f(s_from) >= 0`` is the caller's promise (at s_from = 0 it may be zero to round-off,
-    then the leading Taylor term decides). Returns ``(root, certified_until)``: the root, or
-    None and the time up to which f is certified non-negative (``s_to``).
+    ``f >= 0`` on [0, s_from] is the caller's promise (f(0) may be zero to round-off; then
+    the leading Taylor term decides). Returns ``(root, certified_until)``: the root, or None
+    and a time up to which f is certified non-negative (s_to, or the last grid point before
+    it). The scan grid and its blocks are anchored to the segment, not to s_from or s_to,
+    so a root comes out bit-identical however the search is split into calls.
     """
     if s_to <= s_from:
         return None, s_from
-    if f.c - f.bound(s_to) > 0.0:
+    if not f.secular and f.c - f.bound(0.0) > 0.0:
         return None, s_to                                   # never reaches zero
     w_max = f.max_frequency
     h = step if step is not None else (
-        2.0 * math.pi / (SAMPLES_PER_PERIOD * w_max) if w_max > 0.0 else s_to - s_from)
-    search = _Search(f, s_to)
-    start = s_from
-    if s_from == 0.0:
-        lead = _leading_term(search)
-        if lead is None:
-            return 0.0, 0.0                                 # f goes negative at once
-        start = min(lead, s_to)
-    s0 = start
-    chunk = 16
-    margin = search.bounds[1] * h * h / 8.0     # linear interpolation error bound, |f''| h^2/8
-    while s0 < s_to:
-        n = min(chunk, max(1, math.ceil((s_to - s0) / h)))
-        chunk = min(4 * chunk, CHUNK)
-        grid = s0 + h * _STEPS[:n + 1]
-        grid[-1] = min(grid[-1], s_to)
+        2.0 * math.pi / (SAMPLES_PER_PERIOD * w_max) if w_max > 0.0 else max(s_to, 1.0))
+    search = _Search(f, h)                                  # bounds valid on [0, h]
+    lead = _leading_term(search)
+    if lead is None:
+        return 0.0, 0.0                                     # f goes negative at once
+    lead = min(lead, h)
+    if s_to <= lead:
+        return None, s_to
+    i = max(0, math.floor((s_from - lead) / h))
+    i_end = math.ceil((s_to - lead) / h)                    # interval containing s_to
+    while i < i_end:
+        block_end = _block_end(i)
+        j = min(block_end, i_end)
+        if f.secular:
+            search = _Search(f, lead + h * block_end)       # bounds over a fixed block
+        grid = lead + h * np.arange(i, j + 1, dtype=float)
         fv, dv = f.values_and_slopes(grid)
+        margin = search.bounds[1] * h * h / 8.0             # |f''| h^2 / 8
         cert = np.minimum(fv[:-1], fv[1:]) > margin
         if not cert.all():
-            fv[0] = max(fv[0], 0.0)                         # round-off at the start
+            if i == 0:
+                fv[0] = max(fv[0], 0.0)                     # round-off at the start
             g, fl, dl = grid.tolist(), fv.tolist(), dv.tolist()
-            for i in np.flatnonzero(~cert).tolist():
-                root = search.interval(g[i], g[i + 1], fl[i], fl[i + 1], dl[i], dl[i + 1], 0)
+            for k in np.flatnonzero(~cert).tolist():
+                root = search.interval(g[k], g[k + 1], fl[k], fl[k + 1], dl[k], dl[k + 1], 0)
                 if root is not None:
-                    return root, root
-        s0 = float(grid[-1])
+                    if root <= s_to:
+                        return root, root
+                    return None, max(s_from, g[k])
+        i = j
     return None, s_to
+
+
+def _block_end(i: int) -> int:
+    """End index of the scan block holding grid interval i: 8, 16, 32, ... then every CHUNK.
+
+    Small first blocks keep short flights cheap; the boundaries depend on i alone.
+    """
+    if i >= CHUNK:
+        return (i // CHUNK + 1) * CHUNK
+    end = 8
+    while end <= i:
+        end *= 2
+    return end
 
 
 def _leading_term(search: _Search) -> float | None:

@@ -100,4 +100,6 @@ def test_first_crossing_agrees_with_brute_force(terms: list[tuple[float, float, 
         probe = np.linspace(0.0, root, 20001)
         assert f.values(probe).min() > -1e-12       # nothing earlier
     if root is None:
-        assert cert == s_to
+        # certified up to s_to, or up to a grid point before a root that lies beyond s_to
+        assert cert <= s_to
+        assert expected is None or expected > cert
