@@ -1,0 +1,366 @@
+"""Figures of the paper's Figure 2 kind, a ramp overview, and the sweep diagrams.
+
+Every function takes arrays (SI, as in :mod:`panto_ros.analysis.sources` and
+:mod:`panto_ros.analysis.sweep`) and returns ``(figure, plotted)``: the matplotlib Figure
+and a dict naming each plotted curve as ``(x, y)`` arrays in the units on the axes, so that
+tests can check the figure against the data. Displacements are drawn in mm relative to the
+static equilibrium (strip and line: (1 + kappa) / kappa d_s, body: d_s), positive away
+from the line as in the model; forces in N; speeds in km/h. Use the Agg backend.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from panto_ros.core.parameters import PantographParameters  # noqa: E402
+from panto_ros.core.theory import critical_speeds  # noqa: E402
+from panto_ros.core.units import mps_to_kmh  # noqa: E402
+
+Plotted = dict[str, tuple[np.ndarray, np.ndarray]]
+Arrays = Mapping[str, np.ndarray]
+
+#: reproducible SVG ids and no timestamps in the files
+plt.rcParams['svg.hashsalt'] = 'panto_ros'
+COLORS = {'strip': 'tab:blue', 'line': 'tab:gray', 'body': 'tab:green', 'gap': 'tab:purple',
+          'force': 'tab:red', 'impact': 'black', 'up': 'tab:blue', 'down': 'tab:orange',
+          'independent': 'tab:green', 'critical': 'tab:red'}
+
+
+def static_positions_m(params: PantographParameters) -> tuple[float, float]:
+    """(strip = line mean, body) static positions [m]: (1 + kappa)/kappa d_s and d_s."""
+    sc = params.scales
+    return sc.line_offset * sc.length_m, sc.length_m
+
+
+def _kmh(speed_mps: np.ndarray | float) -> np.ndarray:
+    return np.asarray(mps_to_kmh(np.asarray(speed_mps, dtype=float)))
+
+
+def speed_label(speed_mps: np.ndarray) -> str:
+    """'40 km/h' or '10.0-40.0 km/h' for the speeds in a window."""
+    if len(speed_mps) == 0:
+        return 'no data'
+    lo, hi = float(_kmh(np.min(speed_mps))), float(_kmh(np.max(speed_mps)))
+    return f'{lo:.4g} km/h' if hi - lo < 1e-6 else f'{lo:.4g}-{hi:.4g} km/h'
+
+
+def period_starts_s(t_s: np.ndarray, phase_rad: np.ndarray, speed_mps: np.ndarray,
+                    wavelength_m: float) -> np.ndarray:
+    """Times [s] where the corrugation phase passes 2 pi (start of each corrugation period).
+
+    Found at the wraps of the sampled phase and placed exactly with the phase rate
+    2 pi V / lambda of the sample before the wrap.
+    """
+    wraps = np.flatnonzero(np.diff(phase_rad) < -math.pi)
+    rate = 2.0 * math.pi * speed_mps[wraps] / wavelength_m
+    ok = rate > 0
+    return t_s[wraps][ok] + (2.0 * math.pi - phase_rad[wraps][ok]) / rate[ok]
+
+
+def time_history(states: Arrays, impacts: Arrays, params: PantographParameters, *,
+                 window_s: tuple[float, float] | None = None, title: str = '',
+                 mark_periods: bool = False,
+                 impact_markers: bool = True) -> tuple[Figure, Plotted]:
+    """Four stacked panels against time [s] over ``window_s``.
+
+    1. strip, line surface and body displacement relative to static [mm];
+    2. gap [mm], impacts marked on it;
+    3. contact force [N] with the static force k_s d_s dashed;
+    4. impact approach velocity [m/s] at each impact.
+
+    ``mark_periods`` draws a faint vertical line at the start of every corrugation period.
+    """
+    t = np.asarray(states['t_s'], dtype=float)
+    a, b = (float(t[0]), float(t[-1])) if window_s is None else window_s
+    m = (t >= a) & (t <= b)
+    tw = t[m]
+    strip0, body0 = static_positions_m(params)
+    ti = np.asarray(impacts['t_s'], dtype=float)
+    mi = (ti >= a) & (ti <= b)
+    plotted: Plotted = {
+        'strip_mm': (tw, (np.asarray(states['strip_displacement_m'])[m] - strip0) * 1e3),
+        'line_mm': (tw, (np.asarray(states['line_displacement_m'])[m] - strip0) * 1e3),
+        'body_mm': (tw, (np.asarray(states['body_displacement_m'])[m] - body0) * 1e3),
+        'gap_mm': (tw, np.asarray(states['gap_m'])[m] * 1e3),
+        'force_n': (tw, np.asarray(states['contact_force_n'])[m]),
+        'impact_velocity_mps': (ti[mi], np.asarray(impacts['approach_velocity_mps'])[mi]),
+    }
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(9.0, 8.0),
+                             gridspec_kw={'height_ratios': [3, 2, 2, 2]}, layout='constrained')
+    ax_x, ax_g, ax_f, ax_u = axes
+    ax_x.plot(*plotted['line_mm'], color=COLORS['line'], lw=1.0, label='line surface $x_t$')
+    ax_x.plot(*plotted['strip_mm'], color=COLORS['strip'], lw=1.0, ls='--',
+              label='contact strip $x_e$')
+    ax_x.plot(*plotted['body_mm'], color=COLORS['body'], lw=1.2, label='vehicle body $x_b$')
+    ax_x.set_ylabel('displacement\nrelative to static [mm]\n(+ away from line)')
+    ax_x.legend(loc='upper right', fontsize=8, ncols=3)
+    ax_g.plot(*plotted['gap_mm'], color=COLORS['gap'], lw=1.0)
+    if impact_markers and mi.any():
+        ax_g.plot(ti[mi], np.zeros(int(mi.sum())), 'v', color=COLORS['impact'], ms=3,
+                  label='impact')
+        ax_g.legend(loc='upper right', fontsize=8)
+    ax_g.set_ylabel('gap $x_e - x_t$ [mm]')
+    ax_f.plot(*plotted['force_n'], color=COLORS['force'], lw=1.0)
+    ax_f.axhline(params.scales.force_n, color='k', ls=':', lw=0.8,
+                 label=f'static {params.scales.force_n:g} N')
+    ax_f.legend(loc='upper right', fontsize=8)
+    ax_f.set_ylabel('contact force [N]')
+    if mi.any():
+        ax_u.vlines(ti[mi], 0.0, plotted['impact_velocity_mps'][1], color=COLORS['impact'],
+                    lw=0.8)
+        ax_u.plot(*plotted['impact_velocity_mps'], 'o', color=COLORS['impact'], ms=2.5)
+    else:
+        ax_u.text(0.5, 0.5, 'no impacts in this window', transform=ax_u.transAxes,
+                  ha='center', va='center', color='0.4')
+    ax_u.set_ylabel('impact approach\nvelocity [m/s]')
+    ax_u.set_xlabel('time [s]')
+    ax_u.set_xlim(a, b)
+    ax_u.set_ylim(bottom=0.0)
+    if mark_periods:
+        starts = period_starts_s(t, np.asarray(states['corrugation_phase_rad']),
+                                 np.asarray(states['speed_mps']),
+                                 params.corrugation_wavelength_m)
+        starts = starts[(starts >= a) & (starts <= b)]
+        plotted['period_starts_s'] = (starts, np.zeros_like(starts))
+        for ax in axes:
+            for s in starts:
+                ax.axvline(s, color='0.75', lw=0.6, zorder=0)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title or f'Time history at {speed_label(np.asarray(states["speed_mps"])[m])}')
+    return fig, plotted
+
+
+def figure_2a(states: Arrays, impacts: Arrays, params: PantographParameters,
+              window_s: tuple[float, float] = (0.0, 0.25)) -> tuple[Figure, Plotted]:
+    """Figure 2(a) kind: a speed below critical, where the impacts die out."""
+    t = np.asarray(states['t_s'])
+    m = (t >= window_s[0]) & (t <= window_s[1])
+    label = speed_label(np.asarray(states['speed_mps'])[m])
+    return time_history(states, impacts, params, window_s=window_s,
+                        title=f'(a) {label}: impacts die out, continuous contact is restored')
+
+
+def figure_2b(states: Arrays, impacts: Arrays, params: PantographParameters,
+              window_s: tuple[float, float]) -> tuple[Figure, Plotted]:
+    """Figure 2(b) kind: short time scale, impacts synchronised with the corrugation.
+
+    Faint vertical lines mark the start of each corrugation period.
+    """
+    t = np.asarray(states['t_s'])
+    m = (t >= window_s[0]) & (t <= window_s[1])
+    label = speed_label(np.asarray(states['speed_mps'])[m])
+    return time_history(states, impacts, params, window_s=window_s, mark_periods=True,
+                        title=f'(b) {label}, short time scale: impacts synchronised with the '
+                              'corrugation (grey lines: corrugation periods)')
+
+
+def figure_2c(states: Arrays, impacts: Arrays, params: PantographParameters,
+              window_s: tuple[float, float]) -> tuple[Figure, Plotted]:
+    """Figure 2(c) kind: long time scale, the slow amplitude modulation."""
+    t = np.asarray(states['t_s'])
+    m = (t >= window_s[0]) & (t <= window_s[1])
+    label = speed_label(np.asarray(states['speed_mps'])[m])
+    return time_history(states, impacts, params, window_s=window_s, impact_markers=False,
+                        title=f'(c) {label}, long time scale: amplitude modulation')
+
+
+def ramp_overview(states: Arrays, impacts: Arrays, params: PantographParameters, *,
+                  onset_t_s: float | None = None, min_approach_mps: float = 0.0,
+                  title: str = '') -> tuple[Figure, Plotted]:
+    """Whole run with varying speed: speed [km/h] with the analytic critical speed, impact
+    approach velocity [m/s], contact force [N] and gap [mm] against time [s].
+
+    Impacts below ``min_approach_mps`` (the ramp's speed-step impacts) are drawn in grey.
+    """
+    t = np.asarray(states['t_s'], dtype=float)
+    ti = np.asarray(impacts['t_s'], dtype=float)
+    ui = np.asarray(impacts['approach_velocity_mps'], dtype=float)
+    strong = ui >= min_approach_mps
+    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
+    plotted: Plotted = {
+        'speed_kmh': (t, _kmh(states['speed_mps'])),
+        'impact_velocity_mps': (ti[strong], ui[strong]),
+        'weak_impact_velocity_mps': (ti[~strong], ui[~strong]),
+        'force_n': (t, np.asarray(states['contact_force_n'])),
+        'gap_mm': (t, np.asarray(states['gap_m']) * 1e3),
+    }
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(9.0, 8.0), layout='constrained')
+    ax_v, ax_u, ax_f, ax_g = axes
+    ax_v.plot(*plotted['speed_kmh'], color='k', lw=1.2, label='running speed')
+    if math.isfinite(crit):
+        ax_v.axhline(crit, color=COLORS['critical'], ls='--', lw=1.0,
+                     label=f'analytic critical speed {crit:.2f} km/h')
+    if onset_t_s is not None:
+        for ax in axes:
+            ax.axvline(onset_t_s, color=COLORS['critical'], lw=0.8, alpha=0.6)
+        ax_v.plot([], [], color=COLORS['critical'], lw=0.8, alpha=0.6,
+                  label='observed onset of persistent impacts')
+    ax_v.legend(loc='lower right', fontsize=8)
+    ax_v.set_ylabel('speed [km/h]')
+    ax_u.plot(*plotted['impact_velocity_mps'], '.', color=COLORS['impact'], ms=2)
+    if (~strong).any():
+        ax_u.plot(*plotted['weak_impact_velocity_mps'], '.', color='0.7', ms=1.5,
+                  label=f'< {min_approach_mps * 1e3:g} mm/s (ramp speed steps)')
+        ax_u.legend(loc='upper left', fontsize=8)
+    ax_u.set_ylabel('impact approach\nvelocity [m/s]')
+    ax_f.plot(*plotted['force_n'], color=COLORS['force'], lw=0.5)
+    ax_f.set_ylabel('contact force [N]')
+    ax_g.plot(*plotted['gap_mm'], color=COLORS['gap'], lw=0.5)
+    ax_g.set_ylabel('gap [mm]')
+    ax_g.set_xlabel('time [s]')
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title or 'Run overview')
+    return fig, plotted
+
+
+def _branch_rows(rows: Sequence[Mapping[str, object]], branch: str) -> list[Mapping[str, object]]:
+    return [r for r in rows if r['branch'] == branch]
+
+
+def bifurcation_diagram(points: Sequence[Mapping[str, object]],
+                        section: Sequence[Mapping[str, object]],
+                        impacts: Sequence[Mapping[str, object]], params: PantographParameters,
+                        *, onset_kmh: float | None = None,
+                        title: str = '') -> tuple[Figure, Plotted]:
+    """Bifurcation diagram against running speed [km/h], one colour per sweep branch.
+
+    Top: approach velocity [m/s] of every impact after the settling time. Bottom: gap [mm]
+    at the stroboscopic Poincare section (once per corrugation period, phase 0, after the
+    settling time). Analytic critical speed dashed; observed onset dotted.
+    """
+    branches = [b for b in ('independent', 'up', 'down')
+                if any(r['branch'] == b for r in points)]
+    fig, (ax_u, ax_g) = plt.subplots(2, 1, sharex=True, figsize=(9.0, 7.0),
+                                     layout='constrained')
+    plotted: Plotted = {}
+    marker = {'independent': 'o', 'up': '^', 'down': 'v'}
+    for b in branches:
+        ii = _branch_rows(impacts, b)
+        x = np.array([r['speed_kmh'] for r in ii], dtype=float)
+        y = np.array([r['approach_velocity_mps'] for r in ii], dtype=float)
+        plotted[f'{b}_impact_velocity_mps'] = (x, y)
+        ax_u.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
+                  label=f'{b} sweep')
+        ss = _branch_rows(section, b)
+        x = np.array([r['speed_kmh'] for r in ss], dtype=float)
+        y = np.array([r['gap_mm'] for r in ss], dtype=float)
+        plotted[f'{b}_section_gap_mm'] = (x, y)
+        ax_g.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
+                  label=f'{b} sweep')
+    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
+    for ax in (ax_u, ax_g):
+        if math.isfinite(crit):
+            ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
+                       label=f'analytic critical speed {crit:.2f} km/h')
+        if onset_kmh is not None:
+            ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
+                       label=f'observed onset {onset_kmh:.4g} km/h')
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='upper left', fontsize=8, markerscale=4)
+    ax_u.set_ylabel('impact approach velocity [m/s]\n(after settling)')
+    ax_g.set_ylabel('gap at Poincare section [mm]\n(once per corrugation period)')
+    ax_g.set_xlabel('running speed V [km/h]')
+    ax_u.set_ylim(bottom=0.0)
+    fig.suptitle(title or 'Bifurcation diagram')
+    return fig, plotted
+
+
+def loss_ratio_diagram(points: Sequence[Mapping[str, object]], params: PantographParameters, *,
+                       onset_kmh: float | None = None, title: str = '') -> tuple[Figure, Plotted]:
+    """Loss-of-contact ratio [%] (all losses and arcs >= 5 ms) and impacts per corrugation
+    period against running speed [km/h], after the settling time, per branch."""
+    branches = [b for b in ('independent', 'up', 'down')
+                if any(r['branch'] == b for r in points)]
+    fig, (ax_l, ax_r) = plt.subplots(2, 1, sharex=True, figsize=(9.0, 6.5),
+                                     layout='constrained')
+    plotted: Plotted = {}
+    style = {'independent': '-', 'up': '--', 'down': ':'}
+    for b in branches:
+        rows = sorted(_branch_rows(points, b), key=lambda r: float(r['speed_kmh']))
+        x = np.array([r['speed_kmh'] for r in rows], dtype=float)
+        loss = np.array([r['loss_of_contact_percent'] for r in rows], dtype=float)
+        arc = np.array([r['arcing_percent'] for r in rows], dtype=float)
+        rate = np.array([r['impacts_per_period'] for r in rows], dtype=float)
+        plotted[f'{b}_loss_percent'] = (x, loss)
+        plotted[f'{b}_arcing_percent'] = (x, arc)
+        plotted[f'{b}_impacts_per_period'] = (x, rate)
+        ax_l.plot(x, loss, style[b], color=COLORS[b], label=f'{b}: all losses')
+        ax_l.plot(x, arc, style[b], color=COLORS[b], alpha=0.5, lw=0.8,
+                  label=f'{b}: arcs >= 5 ms')
+        ax_r.plot(x, rate, style[b], color=COLORS[b], marker='.', ms=3, label=f'{b} sweep')
+    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
+    for ax in (ax_l, ax_r):
+        if math.isfinite(crit):
+            ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
+                       label=f'analytic critical speed {crit:.2f} km/h')
+        if onset_kmh is not None:
+            ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
+                       label=f'observed onset {onset_kmh:.4g} km/h')
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='upper left', fontsize=8)
+    ax_l.set_ylabel('time out of contact [%]\n(after settling)')
+    ax_r.set_ylabel('impacts per\ncorrugation period')
+    ax_r.set_xlabel('running speed V [km/h]')
+    fig.suptitle(title or 'Loss of contact and impact rate')
+    return fig, plotted
+
+
+def stability_map(points: Sequence[Mapping[str, object]], params: PantographParameters,
+                  param_name: str, *, quantity: str = 'impacts_per_period',
+                  title: str = '') -> tuple[Figure, Plotted]:
+    """``quantity`` over (running speed [km/h], ``param_name`` [SI]) from independent points,
+    with the analytic critical speed as a curve and persistent points outlined."""
+    rows = [r for r in points if r['branch'] == 'independent' and r['param_name'] == param_name]
+    speeds = np.array(sorted({float(r['speed_kmh']) for r in rows}))
+    values = np.array(sorted({float(r['param_value']) for r in rows}))
+    grid = np.full((values.size, speeds.size), np.nan)
+    persistent = np.zeros_like(grid, dtype=bool)
+    for r in rows:
+        i = np.searchsorted(values, float(r['param_value']))
+        j = np.searchsorted(speeds, float(r['speed_kmh']))
+        grid[i, j] = float(r[quantity])
+        persistent[i, j] = bool(r['persistent'])
+    fine = np.linspace(values.min(), values.max(), 200) if values.size > 1 else values
+    curve = np.array([mps_to_kmh(critical_speeds(params.replace(**{param_name: float(v)}))
+                                 .critical_speed_mps) for v in fine])
+    plotted: Plotted = {'grid': (speeds, grid), 'values': (values, values),
+                        'critical_kmh': (curve, fine)}
+    fig, ax = plt.subplots(figsize=(9.0, 5.5), layout='constrained')
+    mesh = ax.pcolormesh(speeds, values, grid, shading='nearest', cmap='viridis')
+    fig.colorbar(mesh, ax=ax, label=quantity.replace('_', ' ') + ' (after settling)')
+    jj, ii = np.meshgrid(np.arange(speeds.size), np.arange(values.size))
+    ax.plot(speeds[jj[persistent]], values[ii[persistent]], 's', mfc='none', mec='w', ms=3,
+            mew=0.5, label='persistent impacts')
+    ax.plot(curve, fine, color=COLORS['critical'], lw=1.5, label='analytic critical speed')
+    ax.set_xlim(speeds.min() - 0.5 * _step(speeds), speeds.max() + 0.5 * _step(speeds))
+    ax.set_xlabel('running speed V [km/h]')
+    ax.set_ylabel(param_name)
+    ax.legend(loc='upper right', fontsize=8)
+    fig.suptitle(title or f'Stability map over {param_name} and V')
+    return fig, plotted
+
+
+def _step(x: np.ndarray) -> float:
+    return float(np.min(np.diff(x))) if x.size > 1 else 1.0
+
+
+def save(fig: Figure, stem: Path, dpi: int = 110) -> list[Path]:
+    """Write ``stem``.png and ``stem``.svg (no timestamps), close the figure; the paths."""
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = [stem.with_suffix('.png'), stem.with_suffix('.svg')]
+    fig.savefig(paths[0], dpi=dpi, metadata={'Software': None})
+    fig.savefig(paths[1], metadata={'Date': None})
+    plt.close(fig)
+    return paths
