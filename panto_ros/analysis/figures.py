@@ -69,8 +69,8 @@ def period_starts_s(t_s: np.ndarray, phase_rad: np.ndarray, speed_mps: np.ndarra
 
 def time_history(states: Arrays, impacts: Arrays, params: PantographParameters, *,
                  window_s: tuple[float, float] | None = None, title: str = '',
-                 mark_periods: bool = False,
-                 impact_markers: bool = True) -> tuple[Figure, Plotted]:
+                 mark_periods: bool = False, impact_markers: bool = True,
+                 stems: bool = True) -> tuple[Figure, Plotted]:
     """Four stacked panels against time [s] over ``window_s``.
 
     1. strip, line surface and body displacement relative to static [mm];
@@ -78,7 +78,9 @@ def time_history(states: Arrays, impacts: Arrays, params: PantographParameters, 
     3. contact force [N] with the static force k_s d_s dashed;
     4. impact approach velocity [m/s] at each impact.
 
-    ``mark_periods`` draws a faint vertical line at the start of every corrugation period.
+    ``mark_periods`` draws a faint vertical line at the start of every corrugation period;
+    ``stems`` joins the approach-velocity dots to zero (off: dots only, free y range, which
+    shows the envelope on long time scales).
     """
     t = np.asarray(states['t_s'], dtype=float)
     a, b = (float(t[0]), float(t[-1])) if window_s is None else window_s
@@ -116,16 +118,19 @@ def time_history(states: Arrays, impacts: Arrays, params: PantographParameters, 
     ax_f.legend(loc='upper right', fontsize=8)
     ax_f.set_ylabel('contact force [N]')
     if mi.any():
-        ax_u.vlines(ti[mi], 0.0, plotted['impact_velocity_mps'][1], color=COLORS['impact'],
-                    lw=0.8)
-        ax_u.plot(*plotted['impact_velocity_mps'], 'o', color=COLORS['impact'], ms=2.5)
+        if stems:
+            ax_u.vlines(ti[mi], 0.0, plotted['impact_velocity_mps'][1],
+                        color=COLORS['impact'], lw=0.8)
+        ax_u.plot(*plotted['impact_velocity_mps'], 'o', color=COLORS['impact'],
+                  ms=2.5 if stems else 1.5)
     else:
         ax_u.text(0.5, 0.5, 'no impacts in this window', transform=ax_u.transAxes,
                   ha='center', va='center', color='0.4')
     ax_u.set_ylabel('impact approach\nvelocity [m/s]')
     ax_u.set_xlabel('time [s]')
     ax_u.set_xlim(a, b)
-    ax_u.set_ylim(bottom=0.0)
+    if stems:
+        ax_u.set_ylim(bottom=0.0)
     if mark_periods:
         starts = period_starts_s(t, np.asarray(states['corrugation_phase_rad']),
                                  np.asarray(states['speed_mps']),
@@ -172,7 +177,36 @@ def figure_2c(states: Arrays, impacts: Arrays, params: PantographParameters,
     m = (t >= window_s[0]) & (t <= window_s[1])
     label = speed_label(np.asarray(states['speed_mps'])[m])
     return time_history(states, impacts, params, window_s=window_s, impact_markers=False,
-                        title=f'(c) {label}, long time scale: amplitude modulation')
+                        stems=False, title=f'(c) {label}, long time scale: amplitude modulation')
+
+
+def auto_windows(states: Arrays, params: PantographParameters, periods_b: int = 5,
+                 long_s: float = 10.0,
+                 short_a_s: float = 0.25) -> dict[str, tuple[float, float] | None]:
+    """Default windows [s] for the three Figure 2 kinds in a run (None: the run has none).
+
+    * ``2a``: the first ``short_a_s`` of the run if it starts below the analytic critical
+      speed (cut where the speed first reaches it);
+    * ``2b``: the last ``periods_b`` corrugation periods of the run if it ends above it;
+    * ``2c``: the last ``long_s`` of the final constant-speed stretch if it ends above it.
+    """
+    t = np.asarray(states['t_s'], dtype=float)
+    v = np.asarray(states['speed_mps'], dtype=float)
+    out: dict[str, tuple[float, float] | None] = {'2a': None, '2b': None, '2c': None}
+    if t.size < 2:
+        return out
+    crit = critical_speeds(params).critical_speed_mps
+    if v[0] < crit:
+        above = np.flatnonzero(v >= crit)
+        end = t[above[0]] if above.size else t[-1]
+        out['2a'] = (float(t[0]), float(min(t[0] + short_a_s, end)))
+    if v[-1] >= crit and v[-1] > 0:
+        period = params.corrugation_wavelength_m / v[-1]
+        out['2b'] = (float(max(t[0], t[-1] - periods_b * period)), float(t[-1]))
+        changed = np.flatnonzero(v != v[-1])
+        hold_start = t[changed[-1] + 1] if changed.size else t[0]
+        out['2c'] = (float(max(hold_start, t[-1] - long_s)), float(t[-1]))
+    return out
 
 
 def ramp_overview(states: Arrays, impacts: Arrays, params: PantographParameters, *,
@@ -236,31 +270,33 @@ def bifurcation_diagram(points: Sequence[Mapping[str, object]],
                         title: str = '') -> tuple[Figure, Plotted]:
     """Bifurcation diagram against running speed [km/h], one colour per sweep branch.
 
-    Top: approach velocity [m/s] of every impact after the settling time. Bottom: gap [mm]
-    at the stroboscopic Poincare section (once per corrugation period, phase 0, after the
-    settling time). Analytic critical speed dashed; observed onset dotted.
+    1. approach velocity [m/s] of every impact after the settling time (the impact map);
+    2. gap [mm] and 3. body displacement relative to static [mm] at the stroboscopic
+       Poincare section (once per corrugation period at a fixed phase, after settling):
+       one dot per period, so a single dot means a response locked to the corrugation and
+       a vertical spread means a modulated one.
+
+    Analytic critical speed dashed; observed onset dotted.
     """
     branches = [b for b in ('independent', 'up', 'down')
                 if any(r['branch'] == b for r in points)]
-    fig, (ax_u, ax_g) = plt.subplots(2, 1, sharex=True, figsize=(9.0, 7.0),
-                                     layout='constrained')
+    fig, (ax_u, ax_g, ax_b) = plt.subplots(3, 1, sharex=True, figsize=(9.0, 8.5),
+                                           layout='constrained')
     plotted: Plotted = {}
     marker = {'independent': 'o', 'up': '^', 'down': 'v'}
     for b in branches:
         ii = _branch_rows(impacts, b)
-        x = np.array([r['speed_kmh'] for r in ii], dtype=float)
-        y = np.array([r['approach_velocity_mps'] for r in ii], dtype=float)
-        plotted[f'{b}_impact_velocity_mps'] = (x, y)
-        ax_u.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
-                  label=f'{b} sweep')
         ss = _branch_rows(section, b)
-        x = np.array([r['speed_kmh'] for r in ss], dtype=float)
-        y = np.array([r['gap_mm'] for r in ss], dtype=float)
-        plotted[f'{b}_section_gap_mm'] = (x, y)
-        ax_g.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
-                  label=f'{b} sweep')
+        for ax, rows, key, name in ((ax_u, ii, 'approach_velocity_mps', 'impact_velocity_mps'),
+                                    (ax_g, ss, 'gap_mm', 'section_gap_mm'),
+                                    (ax_b, ss, 'body_displacement_mm', 'section_body_mm')):
+            x = np.array([r['speed_kmh'] for r in rows], dtype=float)
+            y = np.array([r[key] for r in rows], dtype=float)
+            plotted[f'{b}_{name}'] = (x, y)
+            ax.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
+                    label=f'{b} sweep')
     crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
-    for ax in (ax_u, ax_g):
+    for ax in (ax_u, ax_g, ax_b):
         if math.isfinite(crit):
             ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
                        label=f'analytic critical speed {crit:.2f} km/h')
@@ -268,12 +304,14 @@ def bifurcation_diagram(points: Sequence[Mapping[str, object]],
             ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
                        label=f'observed onset {onset_kmh:.4g} km/h')
         ax.grid(True, alpha=0.3)
-        ax.legend(loc='upper left', fontsize=8, markerscale=4)
-    ax_u.set_ylabel('impact approach velocity [m/s]\n(after settling)')
-    ax_g.set_ylabel('gap at Poincare section [mm]\n(once per corrugation period)')
-    ax_g.set_xlabel('running speed V [km/h]')
+    ax_u.legend(loc='upper left', fontsize=8, markerscale=4)
+    ax_u.set_ylabel('impact approach\nvelocity [m/s]')
+    ax_g.set_ylabel('gap at section [mm]')
+    ax_b.set_ylabel('body displacement\nat section [mm]\n(relative to static)')
+    ax_b.set_xlabel('running speed V [km/h]')
     ax_u.set_ylim(bottom=0.0)
-    fig.suptitle(title or 'Bifurcation diagram')
+    fig.suptitle(title or 'Bifurcation diagram (after settling; section: once per '
+                 'corrugation period)')
     return fig, plotted
 
 

@@ -13,9 +13,9 @@ time ``settle_fraction * duration_s`` counts as settled. *Persistent impacts* at
 at least one impact in the settled part. Per point the sweep keeps a record (impact rate,
 impacts per corrugation period, loss-of-contact ratio over all losses and over arcs >= 5
 ms, approach velocities, Poincare-section gap statistics, final state), the Poincare
-section (gap and strip velocity once per corrugation period at phase 0, stroboscopic,
-after settling) and the settled impacts' approach velocities (both capped to the last
-``max_points`` of each point).
+section (gap, strip velocity and body displacement once per corrugation period at a fixed
+corrugation phase, stroboscopic, after settling) and the settled impacts' approach
+velocities (both capped to the last ``max_points`` of each point).
 
 Chains run inline (1 worker), on a local process pool (``workers`` processes, default all
 cores), or on a Dask distributed cluster (``scheduler`` address). The core is
@@ -67,11 +67,15 @@ IMPACT_COLUMNS: dict[str, str] = {
 
 @dataclass(frozen=True, slots=True)
 class SweepSettings:
-    """How each point is run: simulated time [s], settling fraction, points kept."""
+    """How each point is run: simulated time [s], settling fraction, points kept, and the
+    corrugation phase [rad] of the stroboscopic Poincare section (default pi: mid-period,
+    where the strip is in flight in the impacting responses; at phase 0 it is often back in
+    contact after the impacts, so the gap there is 0 and says little)."""
 
     duration_s: float = 20.0
     settle_fraction: float = 0.5
     max_points: int = 200
+    section_phase_rad: float = math.pi
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
@@ -142,15 +146,17 @@ def final_state(result: Any) -> InitialState:
 
 
 def section_times_s(speed_mps: float, wavelength_m: float, phase0_rad: float, t_from_s: float,
-                    t_to_s: float) -> np.ndarray:
-    """Times [s] in [t_from, t_to] where the corrugation phase is 0 mod 2 pi, constant speed."""
+                    t_to_s: float, section_phase_rad: float = 0.0) -> np.ndarray:
+    """Times [s] in [t_from, t_to] where the corrugation phase, starting at phase0 [rad] at
+    t = 0 at constant speed, equals section_phase mod 2 pi. At rest: just t_to."""
     if speed_mps <= 0.0:
         return np.array([t_to_s])
     rate = 2.0 * math.pi * speed_mps / wavelength_m
-    k0 = math.ceil((phase0_rad + rate * t_from_s) / (2.0 * math.pi) - 1e-12)
-    k1 = math.floor((phase0_rad + rate * t_to_s) / (2.0 * math.pi) + 1e-12)
+    offset = phase0_rad - section_phase_rad
+    k0 = math.ceil((offset + rate * t_from_s) / (2.0 * math.pi) - 1e-12)
+    k1 = math.floor((offset + rate * t_to_s) / (2.0 * math.pi) + 1e-12)
     k = np.arange(k0, k1 + 1, dtype=float)
-    return np.clip((2.0 * math.pi * k - phase0_rad) / rate, t_from_s, t_to_s)
+    return np.clip((2.0 * math.pi * k - offset) / rate, t_from_s, t_to_s)
 
 
 def run_point(params: PantographParameters, speed_kmh: float, settings: SweepSettings,
@@ -171,7 +177,8 @@ def run_point(params: PantographParameters, speed_kmh: float, settings: SweepSet
     inside = dur > 0.0
     arcs = inside & (losses[:, 1] - losses[:, 0] >= ARC_MIN_DURATION_S)
     phase0 = initial.corrugation_phase_rad if initial is not None else 0.0
-    ts = section_times_s(v, params.corrugation_wavelength_m, phase0, settle, T)
+    ts = section_times_s(v, params.corrugation_wavelength_m, phase0, settle, T,
+                         settings.section_phase_rad)
     ts = ts[-settings.max_points:] if settings.max_points else ts[:0]
     st = result.sample(ts)
     body0 = params.suspension_preload_m
