@@ -32,11 +32,13 @@ class EnergyBudget:
     line_work_j: float
     impact_change_j: float
     impact_loss_j: float
+    truncation_j: float
 
     @property
     def residual_j(self) -> float:
         """Imbalance of the budget (round-off and quadrature error only)."""
-        return self.final_j - self.initial_j - self.line_work_j - self.impact_change_j
+        return (self.final_j - self.initial_j - self.line_work_j - self.impact_change_j
+                - self.truncation_j)
 
 
 class SimulationResult:
@@ -44,13 +46,15 @@ class SimulationResult:
 
     def __init__(self, params: PantographParameters, schedule: SpeedSchedule, duration_s: float,
                  impacts: list[Impact], transitions: list[Transition],
-                 trajectory: Trajectory) -> None:
+                 trajectory: Trajectory,
+                 truncations: list[tuple[float, float]] | None = None) -> None:
         self.params = params
         self.schedule = schedule
         self.duration_s = duration_s
         self.impacts = impacts
         self.transitions = transitions
         self.trajectory = trajectory
+        self.truncations = truncations or []
 
     def sample(self, times_s: np.ndarray) -> StateSamples:
         """Exact states at the given times [s]."""
@@ -121,7 +125,10 @@ class SimulationResult:
         # the state at t_start is after any initial impact: add that impact back
         initial_jump = sum(i.impulse_ns * i.line_velocity_mps - i.energy_loss_j
                            for i in self.impacts if i.t_s == traj.t_start_s)
-        return EnergyBudget(float(start) - initial_jump, float(end), work, change, loss)
+        t0 = traj.t_start_s
+        initial_jump += sum(e for t, e in self.truncations if t == t0)
+        return EnergyBudget(float(start) - initial_jump, float(end), work, change, loss,
+                            sum(e for _, e in self.truncations))
 
     def summary(self) -> dict[str, object]:
         """Headline numbers (JSON-ready)."""
@@ -159,14 +166,18 @@ def simulate(params: PantographParameters, schedule: SpeedSchedule | float, dura
     osc = ImpactOscillator(params, schedule.initial_speed_mps, initial, keep_history=True)
     impacts: list[Impact] = []
     transitions: list[Transition] = []
+    truncations: list[tuple[float, float]] = []
     for t, speed in schedule.changes():
         if t > duration_s:
             break
         adv = osc.advance_to(t)
         impacts += adv.impacts
         transitions += adv.transitions
+        truncations += adv.truncations
         impacts += osc.set_speed(speed)
     adv = osc.advance_to(duration_s)
     impacts += adv.impacts + osc.impacts
     transitions += adv.transitions
-    return SimulationResult(params, schedule, duration_s, impacts, transitions, osc.trajectory())
+    truncations += adv.truncations
+    return SimulationResult(params, schedule, duration_s, impacts, transitions, osc.trajectory(),
+                            truncations)

@@ -199,11 +199,16 @@ class Trajectory:
 
 @dataclass(frozen=True, slots=True)
 class Advance:
-    """What one ``advance_to`` produced: new impacts, mode changes and the trajectory."""
+    """What one ``advance_to`` produced: new impacts, mode changes and the trajectory.
+
+    ``truncations``: (time [s], energy change [J]) where a relative velocity too small to
+    resolve (see ``_touch``) was set to zero on sticking; part of the energy bookkeeping.
+    """
 
     impacts: list[Impact]
     transitions: list[Transition]
     trajectory: Trajectory
+    truncations: list[tuple[float, float]]
 
 
 class ImpactOscillator:
@@ -223,6 +228,7 @@ class ImpactOscillator:
         self._alpha = sc.restitution
         self._impacts: list[Impact] = []
         self._transitions: list[Transition] = []
+        self._truncations: list[tuple[float, float]] = []
         self.impact_count = 0
         self._history: list[Segment] | None = [] if keep_history else None
         self._chunk: list[Segment] = []
@@ -330,8 +336,8 @@ class ImpactOscillator:
 
     def _drain(self, start_t: float, t_end: float) -> Advance:
         traj = Trajectory(self.sc, self._chunk, t_end)
-        out = Advance(self._impacts, self._transitions, traj)
-        self._impacts, self._transitions = [], []
+        out = Advance(self._impacts, self._transitions, traj, self._truncations)
+        self._impacts, self._transitions, self._truncations = [], [], []
         self._chunk = [self._seg]
         return out
 
@@ -395,8 +401,12 @@ class ImpactOscillator:
         negligible = (abs(rel) <= 1e-14 * max(abs(vt), abs(ve))
                       or rel * rel * sc.mu <= 2.0 * abs(force) * ZENO_GAP)
         if negligible:
-            return (self._contact(omega, theta, xb, vb) if force >= 0.0
-                    else self._flight(omega, theta, xt, vt, xb, vb))
+            if force < 0.0:
+                return self._flight(omega, theta, xt, ve, xb, vb)
+            # sticking sets the strip velocity to the line's: book the tiny energy jump
+            self._truncations.append(
+                (self._t * sc.time_s, 0.5 * sc.mu * (vt * vt - ve * ve) * sc.energy_j))
+            return self._contact(omega, theta, xb, vb)
         if rel > 0.0:                                     # receding: free flight at once
             return self._flight(omega, theta, xt, ve, xb, vb)
         approach = -rel

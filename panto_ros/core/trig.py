@@ -152,8 +152,16 @@ class _Search:
             self.bounds = (self.d1.bound(s_max), d2.bound(s_max), d3.bound(s_max),
                            d3.derivative().bound(s_max))
         else:
-            amps = [(math.hypot(a, b), abs(w)) for w, a, b in zip(f.w, f.a, f.b)]
-            self.bounds = tuple(sum(m * w ** k for m, w in amps) for k in (1, 2, 3, 4))
+            b1 = b2 = b3 = b4 = 0.0
+            for w, a, b in zip(f.w, f.a, f.b):
+                m = math.hypot(a, b) * abs(w)
+                b1 += m
+                m *= abs(w)
+                b2 += m
+                m *= abs(w)
+                b3 += m
+                b4 += m * abs(w)
+            self.bounds = (b1, b2, b3, b4)
         self.scale = abs(f.c) + f.bound(s_max)
 
     def taylor_at_zero(self) -> tuple[float, float, float, float]:
@@ -243,6 +251,8 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
     lead = min(lead, h)
     if s_to <= lead:
         return None, s_to
+    if not f.secular:
+        return _step_search(search, max(s_from, lead), s_to, h)
     i = max(0, math.floor((s_from - lead) / h))
     i_end = math.ceil((s_to - lead) / h)                    # interval containing s_to
     while i < i_end:
@@ -251,21 +261,59 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
         if f.secular:
             search = _Search(f, lead + h * block_end)       # bounds over a fixed block
         grid = lead + h * np.arange(i, j + 1, dtype=float)
-        fv, dv = f.values_and_slopes(grid)
+        fv = f.values(grid)
         margin = search.bounds[1] * h * h / 8.0             # |f''| h^2 / 8
         cert = np.minimum(fv[:-1], fv[1:]) > margin
         if not cert.all():
             if i == 0:
                 fv[0] = max(fv[0], 0.0)                     # round-off at the start
-            g, fl, dl = grid.tolist(), fv.tolist(), dv.tolist()
+            g, fl = grid.tolist(), fv.tolist()
+            slope = search.d1
             for k in np.flatnonzero(~cert).tolist():
-                root = search.interval(g[k], g[k + 1], fl[k], fl[k + 1], dl[k], dl[k + 1], 0)
+                root = search.interval(g[k], g[k + 1], fl[k], fl[k + 1], slope(g[k]),
+                                       slope(g[k + 1]), 0)
                 if root is not None:
                     if root <= s_to:
                         return root, root
                     return None, max(s_from, g[k])
         i = j
     return None, s_to
+
+
+def _step_search(search: _Search, s: float, s_to: float, h: float,
+                 ) -> tuple[float | None, float]:
+    """Certified safe stepping: from s, step to where the lower bound may first reach zero.
+
+    With |f''| <= L2, f(s + d) >= f(s) + f'(s) d - L2 d^2 / 2 > 0 up to the positive root
+    d of that quadratic, so no root is skipped; near a transversal root the steps converge
+    quadratically from the left (each is a conservative Newton step). When the steps become
+    tiny without f reaching round-off (a near-tangency), one grid interval of length h is
+    settled by the bisecting interval search instead. Every resume point is an iterate of
+    this deterministic sequence, so splitting the search into calls changes nothing.
+    """
+    f = search.f
+    l2 = search.bounds[1]
+    noise = 8.0 * EPS * search.scale
+    tiny = 1e-3 * h
+    while True:
+        g, d = f.value_and_slope(s)
+        if g <= noise and d < 0.0:
+            return s + max(g, 0.0) / -d, s                  # at the root to round-off
+        g = max(g, 0.0)
+        step = (d + math.sqrt(d * d + 2.0 * l2 * g)) / l2 if l2 > 0.0 else math.inf
+        if step < tiny:
+            b = s + h
+            fb, db = f.value_and_slope(b)
+            root = search.interval(s, b, g, fb, d, db, 0)
+            if root is not None:
+                return (root, root) if root <= s_to else (None, s)
+            if b >= s_to:
+                return None, s
+            s = b
+            continue
+        if s + step > s_to:
+            return None, s
+        s += step
 
 
 def _block_end(i: int) -> int:

@@ -28,8 +28,12 @@ class Reference:
 def run_reference(*, m_e: float, m_b: float, k_p: float, k_s: float, a: float, lam: float,
                   d_s: float, alpha: float, speed_mps: float, t_end_s: float,
                   rtol: float = 1e-12, atol: float = 1e-14, max_events: int = 100000,
-                  ) -> Reference:
-    """Integrate from the static state (zero velocities, corrugation phase 0) to t_end_s."""
+                  stick_below_mps: float = 0.0) -> Reference:
+    """Integrate from the static state (zero velocities, corrugation phase 0) to t_end_s.
+
+    ``stick_below_mps`` > 0 adds a crude chatter rule: a rebound slower than that sticks
+    (if the line can hold the strip), so that runs with chatter can be timed.
+    """
     T = math.sqrt(m_b / k_s)
     mu, kappa, eps = m_e / m_b, k_p / k_s, a / d_s
     omega = 2.0 * math.pi * speed_mps / lam * T
@@ -77,8 +81,9 @@ def run_reference(*, m_e: float, m_b: float, k_p: float, k_s: float, a: float, l
             ref.impact_u_mps.append(u * d_s / T)
             ve = -alpha * ve + (1.0 + alpha) * vt(t)
             pending_impact = False
-            in_contact = alpha == 0.0 and force(t, np.array([xb, vb])) >= 0.0
-            if alpha == 0.0:
+            sticks = alpha == 0.0 or alpha * u * d_s / T < stick_below_mps
+            in_contact = sticks and force(t, np.array([xb, vb])) >= 0.0
+            if sticks:
                 ve = vt(t)
         if t >= t_end:
             break

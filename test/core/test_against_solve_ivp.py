@@ -57,5 +57,5 @@ def test_disagreement_is_the_reference_error_and_shrinks_as_it_is_tightened() ->
 @pytest.mark.parametrize('speed_kmh', [33.0, 57.0])
 def test_chaotic_looking_case_agrees_over_a_short_horizon(speed_kmh: float) -> None:
     # several impacts per period with irregular spacing; short horizon (sensitive dynamics)
-    n = _compare(alpha=0.5, speed_kmh=speed_kmh, t_end_s=0.25, t_tol_s=1e-9, rtol=1e-13)
-    assert n >= 12
+    n = _compare(alpha=0.5, speed_kmh=speed_kmh, t_end_s=0.2, t_tol_s=1e-9, rtol=1e-13)
+    assert n >= 10

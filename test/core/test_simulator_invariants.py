@@ -71,6 +71,8 @@ def _check(result) -> None:  # noqa: ANN001
             <= 1e-12 * sc.impulse_ns * 10
     budget = result.energy_budget()
     assert abs(budget.residual_j) <= 1e-8 * max(sc.energy_j, budget.impact_loss_j)
+    # velocity truncations below the resolvable gap are tiny next to the energy scale
+    assert abs(budget.truncation_j) <= 1e-5 * sc.energy_j * (1 + len(result.impacts))
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
