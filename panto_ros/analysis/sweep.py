@@ -353,7 +353,7 @@ def _run_dask(chains: Sequence[Chain], settings: SweepSettings, scheduler: str,
             fut = client.submit(run_chain, chains[i], settings, pure=False, key=f'chain-{i}')
             index[fut.key] = i
             futures.append(fut)
-        for fut in as_completed(futures):
+        for fut in as_completed(futures, loop=client.loop):
             done(index[fut.key], fut.result())
             fut.release()
 
