@@ -66,6 +66,12 @@ class TrigSum:
         """f(s) and f'(s) at one local time, sharing the trigonometric evaluations."""
         value, slope = self.c, 0.0
         cos, sin = math.cos, math.sin
+        if not self.secular:
+            for w, a, b in zip(self.w, self.a, self.b):
+                cw, sw = cos(w * s), sin(w * s)
+                value += a * cw + b * sw
+                slope += w * (b * cw - a * sw)
+            return value, slope
         for w, a, b, p, q in zip(self.w, self.a, self.b, self.p, self.q):
             cw, sw = cos(w * s), sin(w * s)
             amp_a, amp_b = a + p * s, b + q * s
@@ -141,35 +147,40 @@ class _Search:
     sum_j |(a_j, b_j)| w_j^k; with secular terms the derivative sums are formed explicitly.
     """
 
-    __slots__ = ('f', 'd1', 'bounds', 'scale')
+    __slots__ = ('f', 'bounds', 'scale')
 
     def __init__(self, f: TrigSum, s_max: float) -> None:
         self.f = f
-        self.d1 = f.derivative()
         if f.secular:
-            d2 = self.d1.derivative()
+            d1 = f.derivative()
+            d2 = d1.derivative()
             d3 = d2.derivative()
-            self.bounds = (self.d1.bound(s_max), d2.bound(s_max), d3.bound(s_max),
+            self.bounds = (d1.bound(s_max), d2.bound(s_max), d3.bound(s_max),
                            d3.derivative().bound(s_max))
+            self.scale = abs(f.c) + f.bound(s_max)
         else:
-            b1 = b2 = b3 = b4 = 0.0
+            b0 = b1 = b2 = b3 = b4 = 0.0
             for w, a, b in zip(f.w, f.a, f.b):
-                m = math.hypot(a, b) * abs(w)
+                w = abs(w)
+                m = math.hypot(a, b)
+                b0 += m
+                m *= w
                 b1 += m
-                m *= abs(w)
+                m *= w
                 b2 += m
-                m *= abs(w)
+                m *= w
                 b3 += m
-                b4 += m * abs(w)
+                b4 += m * w
             self.bounds = (b1, b2, b3, b4)
-        self.scale = abs(f.c) + f.bound(s_max)
+            self.scale = abs(f.c) + b0
 
     def taylor_at_zero(self) -> tuple[float, float, float, float]:
         """f(0), f'(0), f''(0), f'''(0)."""
         f = self.f
         if f.secular:
-            d2 = self.d1.derivative()
-            return f(0.0), self.d1(0.0), d2(0.0), d2.derivative()(0.0)
+            d1 = f.derivative()
+            d2 = d1.derivative()
+            return f(0.0), d1(0.0), d2(0.0), d2.derivative()(0.0)
         return (f.c + sum(f.a),
                 sum(w * b for w, b in zip(f.w, f.b)),
                 -sum(w * w * a for w, a in zip(f.w, f.a)),
@@ -268,7 +279,7 @@ def first_crossing(f: TrigSum, s_from: float, s_to: float, step: float | None = 
             if i == 0:
                 fv[0] = max(fv[0], 0.0)                     # round-off at the start
             g, fl = grid.tolist(), fv.tolist()
-            slope = search.d1
+            slope = f.derivative()
             for k in np.flatnonzero(~cert).tolist():
                 root = search.interval(g[k], g[k + 1], fl[k], fl[k + 1], slope(g[k]),
                                        slope(g[k + 1]), 0)
@@ -300,6 +311,17 @@ def _step_search(search: _Search, s: float, s_to: float, h: float,
         if g <= noise and d < 0.0:
             return s + max(g, 0.0) / -d, s                  # at the root to round-off
         g = max(g, 0.0)
+        if d < 0.0:
+            newton = s + g / -d
+            if l2 * (newton - s) < -d:
+                # f' < 0 on [s, newton]: at most one root there, decided by f(newton)
+                if newton > s_to:
+                    return None, s
+                f_newton = f(newton)
+                if f_newton < 0.0:
+                    return search._refine(s, newton, g, f_newton), s
+                s = newton
+                continue
         step = (d + math.sqrt(d * d + 2.0 * l2 * g)) / l2 if l2 > 0.0 else math.inf
         if step < tiny:
             b = s + h
@@ -338,9 +360,9 @@ def _leading_term(search: _Search) -> float | None:
     """
     f = search.f
     tol = 64.0 * EPS * max(search.scale, 1.0)
-    f0, *derivs = search.taylor_at_zero()
-    if f0 > tol:
+    if f(0.0) > tol:
         return 0.0
+    _, *derivs = search.taylor_at_zero()
     w = max(f.max_frequency, 1.0)
     for k, (dk, lk) in enumerate(zip(derivs, search.bounds[1:]), start=1):
         if abs(dk) <= tol * w ** k:
