@@ -377,14 +377,20 @@ def stability_map(points: Sequence[Mapping[str, object]], params: PantographPara
                         'critical_kmh': (curve, fine)}
     fig, ax = plt.subplots(figsize=(9.0, 5.5), layout='constrained')
     mesh = ax.pcolormesh(speeds, values, grid, shading='nearest', cmap='viridis')
-    fig.colorbar(mesh, ax=ax, label=quantity.replace('_', ' ') + ' (after settling)')
+    labels = {'loss_of_contact_percent': 'time out of contact [%]',
+              'arcing_percent': 'time in arcs >= 5 ms [%]',
+              'impacts_per_period': 'impacts per corrugation period'}
+    fig.colorbar(mesh, ax=ax, label=labels.get(quantity, quantity.replace('_', ' '))
+                 + ' (after settling)')
     jj, ii = np.meshgrid(np.arange(speeds.size), np.arange(values.size))
     ax.plot(speeds[jj[persistent]], values[ii[persistent]], 's', mfc='none', mec='w', ms=3,
             mew=0.5, label='persistent impacts')
     ax.plot(curve, fine, color=COLORS['critical'], lw=1.5, label='analytic critical speed')
     ax.set_xlim(speeds.min() - 0.5 * _step(speeds), speeds.max() + 0.5 * _step(speeds))
     ax.set_xlabel('running speed V [km/h]')
-    ax.set_ylabel(param_name)
+    ax.set_ylabel(param_name[:-2] + ' [mm]' if param_name.endswith('_m') else param_name)
+    if param_name.endswith('_m'):
+        ax.yaxis.set_major_formatter(lambda v, _: f'{v * 1e3:g}')
     ax.legend(loc='upper right', fontsize=8)
     fig.suptitle(title or f'Stability map over {param_name} and V')
     return fig, plotted
@@ -394,11 +400,15 @@ def _step(x: np.ndarray) -> float:
     return float(np.min(np.diff(x))) if x.size > 1 else 1.0
 
 
-def save(fig: Figure, stem: Path, dpi: int = 110) -> list[Path]:
+def save(fig: Figure, stem: Path, dpi: int = 110,
+         formats: Sequence[str] = ('png', 'svg')) -> list[Path]:
     """Write ``stem``.png and ``stem``.svg (no timestamps), close the figure; the paths."""
     stem.parent.mkdir(parents=True, exist_ok=True)
-    paths = [stem.with_suffix('.png'), stem.with_suffix('.svg')]
-    fig.savefig(paths[0], dpi=dpi, metadata={'Software': None})
-    fig.savefig(paths[1], metadata={'Date': None})
+    paths = []
+    for ext in formats:
+        path = stem.with_name(f'{stem.name}.{ext}')
+        meta = {'Software': None} if ext == 'png' else {'Date': None}
+        fig.savefig(path, dpi=dpi, metadata=meta)
+        paths.append(path)
     plt.close(fig)
     return paths
