@@ -25,6 +25,7 @@ deterministic, so all three give the same tables.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 import sys
@@ -457,14 +458,27 @@ def _parse(text: str, kind: str) -> Any:
     return text
 
 
+def csv_text(rows: Sequence[Mapping[str, Any]], columns: Mapping[str, str]) -> str:
+    """Rows as CSV text with the given columns (floats as repr: exact round trip)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf)
+    writer.writerow(columns)
+    for r in rows:
+        writer.writerow([_fmt(r[c], k) for c, k in columns.items()])
+    return buf.getvalue()
+
+
+def same_tables(a: SweepTable, b: SweepTable) -> bool:
+    """Whether two sweeps wrote the same CSV text (NaN equals NaN, floats bit for bit)."""
+    return all(csv_text(getattr(a, name), cols) == csv_text(getattr(b, name), cols)
+               for name, cols in (('points', POINT_COLUMNS), ('section', SECTION_COLUMNS),
+                                  ('impacts', IMPACT_COLUMNS)))
+
+
 def write_table(rows: Sequence[Mapping[str, Any]], columns: Mapping[str, str], path: Path) -> Path:
     """Write rows as CSV with the given columns (floats as repr: exact round trip)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open('w', newline='') as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        for r in rows:
-            writer.writerow([_fmt(r[c], k) for c, k in columns.items()])
+    path.write_text(csv_text(rows, columns), newline='')
     return path
 
 
