@@ -48,8 +48,8 @@ def stamp(t_s: float) -> Time:
 
 
 def seconds(time: Time) -> float:
-    """A builtin_interfaces/Time as seconds [s]."""
-    return time.sec + time.nanosec * 1e-9
+    """A builtin_interfaces/Time as seconds [s] (the double nearest to it for t < 2^53 ns)."""
+    return (time.sec * 10**9 + time.nanosec) / 1e9
 
 
 def header(t_s: float, frame_id: str = DEFAULT_FRAME_ID) -> Header:

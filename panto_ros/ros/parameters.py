@@ -21,6 +21,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -56,6 +57,7 @@ class ParamSpec:
         high: Upper bound (inclusive for the descriptor), None for none.
         extra: Extra validation returning a reason, or None when fine.
         runtime: Whether a change takes effect at once (else: documented by the node).
+        array_of: Element type (float or str) of an array parameter.
     """
 
     name: str
@@ -66,6 +68,7 @@ class ParamSpec:
     high: float | None = None
     extra: Callable[[Any], str | None] | None = None
     runtime: bool = False
+    array_of: type | None = None
 
     def descriptor(self) -> ParameterDescriptor:
         """The ParameterDescriptor of this parameter."""
@@ -88,12 +91,28 @@ class ParamSpec:
                     step=0.0)]
         elif isinstance(self.default, str):
             desc.type = ParameterType.PARAMETER_STRING
-        elif isinstance(self.default, list):
+        elif self.array_of is float:
+            desc.type = ParameterType.PARAMETER_DOUBLE_ARRAY
+        elif self.array_of is str:
             desc.type = ParameterType.PARAMETER_STRING_ARRAY
         return desc
 
+    def declared_value(self) -> Any:
+        """What to pass to declare_parameter: the default, or the type of an empty array."""
+        if self.array_of is not None and not self.default:
+            return Parameter.Type.DOUBLE_ARRAY if self.array_of is float \
+                else Parameter.Type.STRING_ARRAY
+        return self.default
+
     def check(self, value: Any) -> str | None:
         """Why ``value`` is not acceptable, or None (type, finiteness, range, extra)."""
+        if self.array_of is not None:
+            items = list(value) if value is not None else []
+            if not all(isinstance(v, self.array_of) for v in items):
+                return f'{self.name} must be a list of {self.array_of.__name__}, got {value!r}'
+            if self.array_of is float and not all(math.isfinite(v) for v in items):
+                return f'{self.name} = {value!r} must hold finite values only'
+            return self.extra(items) if self.extra is not None else None
         expected = type(self.default)
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
@@ -138,8 +157,16 @@ def declare(node: Node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
     Returns:
         Name -> value in effect.
     """
-    node.declare_parameters('', [(s.name, s.default, s.descriptor()) for s in specs])
-    return {s.name: node.get_parameter(s.name).value for s in specs}
+    node.declare_parameters('', [(s.name, s.declared_value(), s.descriptor()) for s in specs])
+    values: dict[str, Any] = {}
+    for s in specs:
+        try:
+            values[s.name] = node.get_parameter(s.name).value
+        except ParameterUninitializedException:     # an array declared by type, not set
+            values[s.name] = None
+        if s.array_of is not None:
+            values[s.name] = list(values[s.name]) if values[s.name] is not None else []
+    return values
 
 
 def check_all(specs: dict[str, ParamSpec], params: Iterable[Parameter]) -> str | None:
