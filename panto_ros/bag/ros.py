@@ -24,12 +24,16 @@ from panto_ros.bag.errors import BagTypeError
 from panto_ros.bag.metadata import INFINITE_DURATION, QosProfile
 
 __all__ = [
+    'RECORDER_DEPTH',
     'adapted_subscription_qos',
     'message_class',
     'playback_qos',
     'qos_from_rclpy',
 ]
 
+#: History depth of the recorder's subscriptions [messages] (about 2 s of backlog at the
+#: recorder's measured intake; memory is only taken by a backlog, not reserved).
+RECORDER_DEPTH = 100_000
 # Durations at or beyond this many seconds are "infinite" whatever the rmw reports
 # (Fast DDS: 0x7fffffff s; rmw: RMW_DURATION_INFINITE = 9223372036.854775807 s).
 _INFINITE_S = 0x7FFFFFFF
@@ -65,10 +69,14 @@ def adapted_subscription_qos(offered: Sequence[QosProfile]) -> QoSProfile:
     """The recorder's subscription QoS for a topic, adapted to its publishers (as rosbag2).
 
     Reliable unless a publisher is best effort (a reliable reader would not match it);
-    transient local when every publisher is (so the latched command is received); always
-    keep-all, so the reader's history never overwrites a message the callback has not
-    taken yet in as-fast-as-possible runs (reliable publishers are then flow-controlled
-    instead of losing data).
+    transient local when every publisher is (so the latched command is received); and a
+    *deep keep-last* history (:data:`RECORDER_DEPTH`), measured better than keep-all for
+    "nothing dropped" (``bench/bench_recorder.py``): Fast DDS caps a keep-all reader at
+    5000 unread samples and then rejects samples, which are only repaired after the next
+    heartbeat (~3 s stalls); during such a stall a keep-last *publisher* overwrites what
+    was not acknowledged yet, i.e. loses it. A deep reader history acknowledges at once, so
+    the publisher's history never holds much; only a recorder more than RECORDER_DEPTH
+    messages behind would lose the oldest, which the sequence numbers would show.
 
     Args:
         offered: The publishers' profiles (may be empty).
@@ -79,8 +87,8 @@ def adapted_subscription_qos(offered: Sequence[QosProfile]) -> QoSProfile:
     best_effort = any(p.reliability == 'best_effort' for p in offered)
     latched = bool(offered) and all(p.durability == 'transient_local' for p in offered)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_ALL,
-        depth=1,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=RECORDER_DEPTH,
         reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )

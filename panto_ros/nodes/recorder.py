@@ -12,8 +12,9 @@ bag unchanged, with
 Topics (parameter ``topics``) are subscribed as they appear in the graph, with their
 types; the default is every ``/panto/*`` topic, ``/clock`` and ``/diagnostics``. The QoS is
 adapted to the publishers (reliable unless a publisher is best effort; transient local
-when all publishers are, so the latched ``/panto/speed_cmd`` is received) and keep-all so
-that nothing is dropped in as-fast-as-possible runs.
+when all publishers are, so the latched ``/panto/speed_cmd`` is received) with a deep
+keep-last history so that nothing is dropped in as-fast-as-possible runs (see
+:func:`panto_ros.bag.ros.adapted_subscription_qos` for why not keep-all).
 
 SIGINT and SIGTERM stop ``main``'s spin loop; the messages the middleware received
 before the signal are then taken (:meth:`Recorder.drain`), and the bag is finished (MCAP
@@ -43,13 +44,13 @@ from rcl_interfaces.msg import (
 )
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import InvalidHandle, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from rclpy.subscription import MessageInfo
+from rclpy.subscription import MessageInfo, Subscription
 
 from panto_ros.bag.definitions import full_definition, leading_stamp, stamp_ns, type_hash
 from panto_ros.bag.errors import BagError, BagTypeError
@@ -69,6 +70,8 @@ SPIN_PERIOD_S = 0.05
 DRAIN_IDLE_S = 0.05
 #: ... or this much time has passed [s].
 DRAIN_MAX_S = 5.0
+#: Most messages taken in one callback beyond the one the executor delivered.
+TAKE_BATCH_MAX = 1000
 
 
 class RecorderConfig(NamedTuple):
@@ -230,7 +233,9 @@ class Recorder(Node):
         self._recorded: dict[str, _Recorded] = {}
         self._received: dict[str, int] = {}
         self._skipped: set[str] = set()
+        self._topic_subscriptions: dict[str, Subscription] = {}
         self._cutoff_ns = 2**63  # receive times after this are not recorded (see drain)
+        self._first_write_ns = self._last_write_ns = 0  # monotonic, for the closing log
         self._writer = BagWriter(
             config.output,
             compression=config.compression,
@@ -312,7 +317,11 @@ class Recorder(Node):
                 detail = ', '.join(f'{k}: {v}' for k, v in counts.items()) or 'no topic'
                 # After a shutdown the node's logger can no longer reach /rosout.
                 logger = self.get_logger() if self.context.ok() else get_logger('recorder')
-                logger.info(f'closed bag {self._writer.path}: {total} messages ({detail})')
+                span = (self._last_write_ns - self._first_write_ns) / 1e9
+                logger.info(
+                    f'closed bag {self._writer.path}: {total} messages ({detail}); '
+                    f'written over {span:.3f} s'
+                )
 
     def destroy_node(self) -> None:
         """Close the bag, then destroy the node."""
@@ -374,7 +383,7 @@ class Recorder(Node):
             self._recorded[name] = _Recorded(handle, leading_stamp(definition).header)
             self._received[name] = 0
         qos = adapted_subscription_qos(offered)
-        self.create_subscription(
+        self._topic_subscriptions[name] = self.create_subscription(
             msg_type,
             name,
             functools.partial(self._on_message, name),
@@ -388,20 +397,43 @@ class Recorder(Node):
         )
 
     def _on_message(self, name: str, data: bytes, info: MessageInfo) -> None:
-        received = int(info.get('received_timestamp') or 0) or time.time_ns()
-        sent = int(info.get('source_timestamp') or 0) or received
+        # The executor hands over one message per callback at a high fixed cost (~0.3 ms
+        # in rclpy's Python executors); take whatever else is already waiting on this
+        # subscription right here, the same way the executor does, up to a bound that
+        # keeps the other callbacks (discovery, other topics) served.
+        subscription = self._topic_subscriptions.get(name)
         with self._lock:
-            if self._closed or received > self._cutoff_ns:
+            if not self._record(name, data, info) or subscription is None:
                 return
-            recorded = self._recorded[name]
-            publish = stamp_ns(data) if recorded.header else None
-            self._writer.write(
-                recorded.handle,
-                data,
-                log_ns=received,
-                publish_ns=sent if publish is None else publish,
-            )
-            self._received[name] += 1
+            for _ in range(TAKE_BATCH_MAX):
+                try:
+                    with subscription.handle:
+                        taken = subscription.handle.take_message(subscription.msg_type, True)
+                except InvalidHandle:
+                    return
+                if taken is None or not self._record(name, taken[0], taken[1]):
+                    return
+
+    def _record(self, name: str, data: bytes, info: MessageInfo) -> bool:
+        """Write one message (lock held); False once recording has stopped."""
+        received = int(info.get('received_timestamp') or 0) or time.time_ns()
+        if self._closed or received > self._cutoff_ns:
+            return False
+        sent = int(info.get('source_timestamp') or 0) or received
+        recorded = self._recorded[name]
+        now = time.monotonic_ns()
+        if not self._first_write_ns:
+            self._first_write_ns = now
+        self._last_write_ns = now
+        publish = stamp_ns(data) if recorded.header else None
+        self._writer.write(
+            recorded.handle,
+            data,
+            log_ns=received,
+            publish_ns=sent if publish is None else publish,
+        )
+        self._received[name] += 1
+        return True
 
 
 class _StopOnSignal:

@@ -64,7 +64,7 @@ def _start_recorder(out: Path, topics: list[str], *params: str) -> subprocess.Po
     )
 
 
-_CLOSED_RE = re.compile(r'closed bag .*: (\d+) messages \((.*)\)')
+_CLOSED_RE = re.compile(r'closed bag .*: (\d+) messages \((.*)\); written over')
 
 
 def _logged_counts(stderr: str) -> dict[str, int]:
