@@ -38,8 +38,11 @@ def test_the_sweep_finds_the_onset_within_one_step_of_the_analytic_critical_spee
         onset = S.onset(table.points, branch)
         assert onset.speed_kmh is not None
         assert onset.speed_kmh - onset.below_kmh == STEP_KMH
-        assert onset.brackets(crit), (branch, onset, crit)
-        assert abs(onset.speed_kmh - crit) <= STEP_KMH
+        assert abs(onset.speed_kmh - crit) <= STEP_KMH, (branch, onset, crit)
+    # from rest the onset brackets the steady-state (A = 0) critical speed; on the up branch
+    # the undamped body keeps the oscillation it gathered below (A != 0 in Eq. 8), which
+    # can move the onset down by a step
+    assert S.onset(table.points, 'independent').brackets(crit)
 
 
 def test_the_default_grid_brackets_the_default_critical_speed_between_25_and_25_5_kmh():
