@@ -315,11 +315,13 @@ def _step_search(search: _Search, s: float, s_to: float, h: float,
             newton = s + g / -d
             if l2 * (newton - s) < -d:
                 # f' < 0 on [s, newton]: at most one root there, decided by f(newton)
-                if newton > s_to:
-                    return None, s
+                # (evaluated even beyond s_to, so the bracket never depends on s_to)
                 f_newton = f(newton)
                 if f_newton < 0.0:
-                    return search._refine(s, newton, g, f_newton), s
+                    root = search._refine(s, newton, g, f_newton)
+                    return (root, root) if root <= s_to else (None, s)
+                if newton > s_to:
+                    return None, s
                 s = newton
                 continue
         step = (d + math.sqrt(d * d + 2.0 * l2 * g)) / l2 if l2 > 0.0 else math.inf

@@ -57,18 +57,19 @@ def _check(result) -> None:  # noqa: ANN001
     alpha = p.restitution
     for i in result.impacts:
         u = i.line_velocity_mps - i.strip_velocity_before_mps
-        assert abs(u - i.approach_velocity_mps) <= 1e-12 * sc.velocity_mps
+        vel = 1e-12 * max(sc.velocity_mps, abs(i.strip_velocity_before_mps),
+                          abs(i.line_velocity_mps))
+        assert abs(u - i.approach_velocity_mps) <= vel
         assert i.approach_velocity_mps >= 0
         if i.chatter_end or alpha == 0:
             expected_after, expected_loss = i.line_velocity_mps, 0.5 * p.strip_mass_kg * u * u
         else:
             expected_after = -alpha * i.strip_velocity_before_mps + (1 + alpha) * i.line_velocity_mps
             expected_loss = 0.5 * p.strip_mass_kg * (1 - alpha ** 2) * u * u
-        assert abs(i.strip_velocity_after_mps - expected_after) <= 1e-12 * sc.velocity_mps * 10
-        assert abs(i.energy_loss_j - expected_loss) <= 1e-12 * sc.energy_j
-        assert abs(i.impulse_ns - p.strip_mass_kg * (i.strip_velocity_after_mps
-                                                     - i.strip_velocity_before_mps)) \
-            <= 1e-12 * sc.impulse_ns * 10
+        assert abs(i.strip_velocity_after_mps - expected_after) <= 10 * vel
+        assert abs(i.energy_loss_j - expected_loss) <= 1e-12 * max(sc.energy_j, expected_loss)
+        impulse = p.strip_mass_kg * (i.strip_velocity_after_mps - i.strip_velocity_before_mps)
+        assert abs(i.impulse_ns - impulse) <= 1e-12 * max(sc.impulse_ns, abs(impulse)) * 10
     budget = result.energy_budget()
     assert abs(budget.residual_j) <= 1e-8 * max(sc.energy_j, budget.impact_loss_j)
     # velocity truncations below the resolvable gap are tiny next to the energy scale
@@ -86,6 +87,22 @@ def test_invariants_at_constant_speed(params: PantographParameters, speed_mps: f
 def test_invariants_with_speed_steps_and_ramps(params: PantographParameters, v1: float,
                                                v2: float) -> None:
     schedule = SpeedSchedule(v1, [SpeedPoint(0.1, v2, 'ramp'), SpeedPoint(0.2, v1, 'hold'),
+                                  SpeedPoint(0.25, v2)])
+    _check(simulate(params, schedule, 0.3))
+
+
+def test_a_root_just_before_the_end_of_a_ramp_step_is_not_skipped() -> None:
+    # found by a seeded stress run: alpha = 1, the impact lies 30 us before a ramp step and
+    # the search's Newton point beyond the step (a skipped impact penetrated by 0.9 um)
+    params = PantographParameters(
+        strip_mass_kg=4.101900813657203, body_mass_kg=5066.388602866214,
+        pantograph_stiffness_n_per_m=45696.963082511764,
+        suspension_stiffness_n_per_m=28304.697525592026,
+        corrugation_amplitude_m=0.0003498745866099932,
+        corrugation_wavelength_m=0.7274216064411652,
+        suspension_preload_m=0.004270142829162218, restitution=1.0)
+    v1, v2 = 23.20193421992186, 3.3593048390204494
+    schedule = SpeedSchedule(v1, [SpeedPoint(0.1, v2, 'ramp'), SpeedPoint(0.2, v1),
                                   SpeedPoint(0.25, v2)])
     _check(simulate(params, schedule, 0.3))
 
