@@ -4,7 +4,7 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := test
 PYTEST_ARGS ?=
 
-.PHONY: setup test demo lint clean distclean
+.PHONY: setup test demo lint clean distclean figures
 
 setup:
 	tools/setup.sh
@@ -14,6 +14,10 @@ test: setup
 
 demo: setup
 	tools/run.sh python -m panto_ros.demo
+
+# Regenerate the committed figures in docs/figures/ (README "Figures"); about a minute.
+figures: setup
+	tools/run.sh python -m panto_ros.analysis.make_docs_figures
 
 lint: setup
 	tools/run.sh ruff check .

@@ -13,7 +13,7 @@ writes to ``docs/figures/``:
 
 All on the Table 1 defaults (restitution: the core's default). PNG only (the SVGs of the
 dense plots are megabytes); ``panto plot`` / ``panto sweep`` write both formats. About
-two to three minutes on two cores.
+a minute on two cores.
 """
 
 from __future__ import annotations
