@@ -137,6 +137,12 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True)
     notes: list[str] = []
     scen_dir = ROOT / 'scenarios'
+    missing = [p for p in (scen_dir / 'default.yaml', scen_dir / 'steady_10kmh.yaml')
+               if not p.is_file()]
+    if missing:
+        print(f'demo: scenario file(s) missing: {", ".join(map(str, missing))}',
+              file=sys.stderr)
+        return 1
     ramp = read_scenario(scen_dir / 'default.yaml')
     low = read_scenario(scen_dir / 'steady_10kmh.yaml', duration_s=1.0)
     params = ramp.params

@@ -15,8 +15,11 @@ from panto_ros.core.units import kmh_to_mps
 from .analysis_helpers import PARAMS
 
 ROOT = Path(__file__).resolve().parents[2]
+needs_scenarios = pytest.mark.skipif(not (ROOT / 'scenarios' / 'default.yaml').is_file(),
+                                     reason='scenarios/ not in this checkout')
 
 
+@needs_scenarios
 def test_the_default_scenario_is_read_as_the_ramp_it_describes():
     scen = demo.read_scenario(ROOT / 'scenarios' / 'default.yaml')
     assert scen.duration_s == 30.0
@@ -33,6 +36,7 @@ def test_the_final_hold_starts_at_the_last_speed_change():
     assert demo.final_hold_start_s(run) == 5.0
 
 
+@needs_scenarios
 @pytest.mark.slow
 def test_the_demo_lists_only_files_it_wrote_and_prints_a_summary(tmp_path, capfd):
     code = demo.main(['--out', str(tmp_path / 'demo'), '--sweep-step-kmh', '10',
