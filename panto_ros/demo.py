@@ -129,6 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', type=Path, default=ROOT / 'out' / 'demo')
     parser.add_argument('--sweep-step-kmh', type=float, default=0.5)
     parser.add_argument('--sweep-duration', type=float, default=10.0)
+    parser.add_argument('--executor', choices=['events', 'single'], default=None,
+                        help="bringup's executor (default: the scenario's)")
     args = parser.parse_args(argv)
     start = time.monotonic()
     out: Path = args.out
@@ -151,9 +153,11 @@ def main(argv: list[str] | None = None) -> int:
     written: dict[str, Path] = {'parameters': out / 'parameters.json'}
 
     print(f'== 1. node suite on {ramp.path.relative_to(ROOT)} (recorded)')
-    ramp_run, ramp_ros = obtain_run(ramp, out, 'default', [], notes)
+    executor = ['--executor', args.executor] if args.executor else []
+    ramp_run, ramp_ros = obtain_run(ramp, out, 'default', executor, notes)
     low_run, low_ros = obtain_run(low, out, 'steady_10kmh',
-                                  ['--real-time-factor', '0', '--duration', '1'], notes)
+                                  ['--real-time-factor', '0', '--duration', '1', *executor],
+                                  notes)
     for tag, ok in (('default', ramp_ros), ('steady_10kmh', low_ros)):
         for name in (f'bag_{tag}', f'bringup_{tag}.log'):
             if (out / name).exists() and (ok or name.endswith('.log')):

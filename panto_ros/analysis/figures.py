@@ -248,8 +248,10 @@ def ramp_overview(states: Arrays, impacts: Arrays, params: PantographParameters,
                   label=f'< {min_approach_mps * 1e3:g} mm/s (ramp speed steps)')
         ax_u.legend(loc='upper left', fontsize=8)
     ax_u.set_ylabel('impact approach\nvelocity [m/s]')
-    ax_f.plot(*plotted['force_n'], color=COLORS['force'], lw=0.5)
-    ax_f.set_ylabel('contact force [N]')
+    # dots, not a line: single samples at 0 N (e.g. right after a ramp step's tiny impact)
+    # stay single dots instead of filling the panel down to 0
+    ax_f.plot(*plotted['force_n'], '.', color=COLORS['force'], ms=0.8, mew=0)
+    ax_f.set_ylabel('contact force [N]\n(samples)')
     ax_g.plot(*plotted['gap_mm'], color=COLORS['gap'], lw=0.5)
     ax_g.set_ylabel('gap [mm]')
     ax_g.set_xlabel('time [s]')
