@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -60,7 +61,7 @@ def main(argv: list[str]) -> int:
         print(f'panto plot: {err}', file=sys.stderr)
         return 2
     if not run.params_known and args.use_stored_parameters:
-        run = load_run(args.source, params)
+        run = dataclasses.replace(run, params=params)
         print('panto plot: the source stores no parameters; using the options '
               '(Table 1 defaults unless given)', file=sys.stderr)
     windows = F.auto_windows(run.states, run.params)

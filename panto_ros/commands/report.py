@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -40,7 +41,7 @@ def main(argv: list[str]) -> int:
             else:
                 run = load_run(src)
                 if not run.params_known:
-                    run = load_run(src, params)
+                    run = dataclasses.replace(run, params=params)
                 sections.append(R.run_section(run, f'Run: {src}'))
     except (ParameterError, SourceError, OSError, ValueError, KeyError) as err:
         print(f'panto report: {err}', file=sys.stderr)
