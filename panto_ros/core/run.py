@@ -25,7 +25,11 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 
 @dataclass(frozen=True, slots=True)
 class EnergyBudget:
-    """Energy bookkeeping of a run [J]: final - initial = line work + impact jumps."""
+    """Energy bookkeeping of a run [J].
+
+    final - initial = line work in contact + impact jumps + sticking truncations + the line's
+    work through ramp steps (the strip following the line's velocity jump).
+    """
 
     initial_j: float
     final_j: float
@@ -33,12 +37,13 @@ class EnergyBudget:
     impact_change_j: float
     impact_loss_j: float
     truncation_j: float
+    ramp_step_work_j: float
 
     @property
     def residual_j(self) -> float:
         """Imbalance of the budget (round-off and quadrature error only)."""
         return (self.final_j - self.initial_j - self.line_work_j - self.impact_change_j
-                - self.truncation_j)
+                - self.truncation_j - self.ramp_step_work_j)
 
 
 class SimulationResult:
@@ -47,7 +52,7 @@ class SimulationResult:
     def __init__(self, params: PantographParameters, schedule: SpeedSchedule, duration_s: float,
                  impacts: list[Impact], transitions: list[Transition],
                  trajectory: Trajectory,
-                 truncations: list[tuple[float, float]] | None = None) -> None:
+                 truncations: list[tuple[float, float, str]] | None = None) -> None:
         self.params = params
         self.schedule = schedule
         self.duration_s = duration_s
@@ -126,9 +131,10 @@ class SimulationResult:
         initial_jump = sum(i.impulse_ns * i.line_velocity_mps - i.energy_loss_j
                            for i in self.impacts if i.t_s == traj.t_start_s)
         t0 = traj.t_start_s
-        initial_jump += sum(e for t, e in self.truncations if t == t0)
+        initial_jump += sum(e for t, e, _ in self.truncations if t == t0)
         return EnergyBudget(float(start) - initial_jump, float(end), work, change, loss,
-                            sum(e for _, e in self.truncations))
+                            sum(e for _, e, kind in self.truncations if kind == 'stick'),
+                            sum(e for _, e, kind in self.truncations if kind == 'ramp'))
 
     def summary(self) -> dict[str, object]:
         """Headline numbers (JSON-ready)."""
@@ -166,15 +172,15 @@ def simulate(params: PantographParameters, schedule: SpeedSchedule | float, dura
     osc = ImpactOscillator(params, schedule.initial_speed_mps, initial, keep_history=True)
     impacts: list[Impact] = []
     transitions: list[Transition] = []
-    truncations: list[tuple[float, float]] = []
-    for t, speed in schedule.changes():
+    truncations: list[tuple[float, float, str]] = []
+    for t, speed, ramp_step in schedule.speed_changes():
         if t > duration_s:
             break
         adv = osc.advance_to(t)
         impacts += adv.impacts
         transitions += adv.transitions
         truncations += adv.truncations
-        impacts += osc.set_speed(speed)
+        impacts += osc.set_speed(speed, ramp_step)
     adv = osc.advance_to(duration_s)
     impacts += adv.impacts + osc.impacts
     transitions += adv.transitions

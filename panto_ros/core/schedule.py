@@ -3,7 +3,9 @@
 A ramp from v0 to v1 is replaced by steps of ``ramp_step_s`` (default 10 ms, the last one
 shorter), each at the speed the linear ramp has at the step's midpoint. The distance
 travelled -- hence the corrugation phase -- at the end of each step is then exactly that of
-the continuous ramp; the speed error is at most rate * ramp_step_s / 2.
+the continuous ramp; the speed error is at most rate * ramp_step_s / 2. Ramp steps are
+flagged as such: the integrator lets the strip follow the line through them (a continuous
+ramp has no velocity jump), whereas a commanded step in contact is an impact.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from panto_ros.core.parameters import ParameterError
 from panto_ros.core.units import kmh_to_mps
@@ -21,6 +24,14 @@ RAMP_STEP_S = 0.01
 
 class ScheduleError(ValueError):
     """A malformed schedule; the message names the entry."""
+
+
+class SpeedChange(NamedTuple):
+    """The speed becomes ``speed_mps`` at ``t_s``; ``ramp_step``: a step of a discretised ramp."""
+
+    t_s: float
+    speed_mps: float
+    ramp_step: bool
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,18 +114,22 @@ class SpeedSchedule:
             points.append(SpeedPoint(t, v, str(entry.get('mode', 'hold'))))
         return SpeedSchedule(kmh_to_mps(initial_speed_kmh), points, ramp_step_s)
 
-    def changes(self) -> list[tuple[float, float]]:
-        """All (time [s], speed [m/s]) changes, ramps discretised, sorted by time."""
-        out: list[tuple[float, float]] = []
+    def speed_changes(self) -> list[SpeedChange]:
+        """All speed changes, ramps discretised (and flagged), sorted by time."""
+        out: list[SpeedChange] = []
         t_prev, v_prev = 0.0, self.initial_speed_mps
         for point in self.points:
             if point.mode == 'ramp':
-                out += ramp_steps(t_prev, v_prev, point.speed_mps, point.t_s - t_prev,
-                                  self.ramp_step_s)
+                out += [SpeedChange(t, v, True) for t, v in ramp_steps(
+                    t_prev, v_prev, point.speed_mps, point.t_s - t_prev, self.ramp_step_s)]
             else:
-                out.append((point.t_s, point.speed_mps))
+                out.append(SpeedChange(point.t_s, point.speed_mps, False))
             t_prev, v_prev = point.t_s, point.speed_mps
         return out
+
+    def changes(self) -> list[tuple[float, float]]:
+        """All (time [s], speed [m/s]) changes, ramps discretised, sorted by time."""
+        return [(c.t_s, c.speed_mps) for c in self.speed_changes()]
 
     def speed_at(self, t_s: float) -> float:
         """Speed [m/s] in force at t_s (after the discretisation)."""

@@ -201,14 +201,16 @@ class Trajectory:
 class Advance:
     """What one ``advance_to`` produced: new impacts, mode changes and the trajectory.
 
-    ``truncations``: (time [s], energy change [J]) where a relative velocity too small to
-    resolve (see ``_touch``) was set to zero on sticking; part of the energy bookkeeping.
+    ``truncations``: (time [s], energy change [J], kind) of the strip-velocity changes
+    that are not impacts: ``'stick'`` where a relative velocity too small to resolve was set
+    to zero on sticking (see ``_touch``), ``'ramp'`` where the strip followed the line
+    through a ramp step (see ``set_speed``). Part of the energy bookkeeping.
     """
 
     impacts: list[Impact]
     transitions: list[Transition]
     trajectory: Trajectory
-    truncations: list[tuple[float, float]]
+    truncations: list[tuple[float, float, str]]
 
 
 class ImpactOscillator:
@@ -228,7 +230,7 @@ class ImpactOscillator:
         self._alpha = sc.restitution
         self._impacts: list[Impact] = []
         self._transitions: list[Transition] = []
-        self._truncations: list[tuple[float, float]] = []
+        self._truncations: list[tuple[float, float, str]] = []
         self.impact_count = 0
         self._history: list[Segment] | None = [] if keep_history else None
         self._chunk: list[Segment] = []
@@ -294,11 +296,18 @@ class ImpactOscillator:
         self._t = t_end
         return self._drain(start_t, t_end)
 
-    def set_speed(self, speed_mps: float) -> list[Impact]:
+    def set_speed(self, speed_mps: float, ramp_step: bool = False) -> list[Impact]:
         """Change the running speed now (phase continuous).
 
-        Returns the impact(s) the speed step causes in contact (the line's velocity jump);
-        they are not reported again by ``advance_to``.
+        A commanded step (``ramp_step`` False) in contact resolves the line's velocity jump
+        with the impact law (line moving into the strip) or a separation (receding), and
+        returns the impact it causes (not reported again by ``advance_to``).
+
+        A step of a discretised ramp stands for a continuous acceleration, whose line
+        velocity has no jump: in contact the strip follows the line (it stays on it while
+        the contact force allows). The small energy change is booked as a truncation. Were
+        ramp steps resolved with the impact law, every 10 ms step would bounce the strip, and
+        the time out of contact would not vanish as the step is refined.
         """
         check_speed(speed_mps)
         omega = self.sc.omega(speed_mps)
@@ -311,6 +320,12 @@ class ImpactOscillator:
         self._close(seg)
         if not seg.contact:
             self._open(self._flight(omega, theta, xe, ve, xb, vb))
+        elif ramp_step:
+            sc = self.sc
+            vt = sc.epsilon * omega * math.cos(theta)
+            self._truncations.append(
+                (self._t * sc.time_s, 0.5 * sc.mu * (vt * vt - ve * ve) * sc.energy_j, 'ramp'))
+            self._open(self._touch(omega, theta, vt, xb, vb, ImpactCause.SPEED_CHANGE))
         else:
             self._open(self._touch(omega, theta, ve, xb, vb, ImpactCause.SPEED_CHANGE))
         new = self._impacts[n_before:]
@@ -405,7 +420,7 @@ class ImpactOscillator:
                 return self._flight(omega, theta, xt, ve, xb, vb)
             # sticking sets the strip velocity to the line's: book the tiny energy jump
             self._truncations.append(
-                (self._t * sc.time_s, 0.5 * sc.mu * (vt * vt - ve * ve) * sc.energy_j))
+                (self._t * sc.time_s, 0.5 * sc.mu * (vt * vt - ve * ve) * sc.energy_j, 'stick'))
             return self._contact(omega, theta, xb, vb)
         if rel > 0.0:                                     # receding: free flight at once
             return self._flight(omega, theta, xt, ve, xb, vb)

@@ -7,6 +7,7 @@ import pytest
 
 from panto_ros.core.parameters import PantographParameters
 from panto_ros.core.run import simulate
+from panto_ros.core.schedule import SpeedPoint, SpeedSchedule
 from panto_ros.core.theory import critical_speeds, natural_frequencies
 from panto_ros.core.units import kmh_to_mps
 
@@ -69,3 +70,36 @@ def test_a_deeper_corrugation_moves_the_onset_as_the_theory_says() -> None:
     above = simulate(params, 1.01 * crit, 15.0)
     assert not [i for i in below.impacts if i.t_s > 8.0]
     assert [i for i in above.impacts if i.t_s > 8.0]
+
+
+def test_a_ramp_through_the_critical_speed_starts_impacting_near_it() -> None:
+    params = PantographParameters()
+    crit_kmh = critical_speeds(params).critical_speed_mps * 3.6
+    schedule = SpeedSchedule(0.0, [SpeedPoint(20.0, kmh_to_mps(40.0), 'ramp')])
+    result = simulate(params, schedule, 20.0)
+    later = [i for i in result.impacts if i.t_s > 0.1]
+    onset_kmh = later[0].speed_mps * 3.6
+    # ramp of 2 km/h per s: the first impacts come within a fraction of a km/h above the
+    # steady-state critical speed (the body needs a few periods to build up)
+    assert crit_kmh <= onset_kmh < crit_kmh + 0.5
+    assert all(i.speed_mps * 3.6 >= crit_kmh for i in later)
+
+
+def test_ramp_steps_let_the_strip_follow_the_line() -> None:
+    # below the critical speed a discretised ramp must not bounce the strip at every step
+    schedule = SpeedSchedule(0.0, [SpeedPoint(10.0, kmh_to_mps(20.0), 'ramp')])
+    result = simulate(PantographParameters(), schedule, 10.0)
+    assert not [i for i in result.impacts if i.t_s > 0.05]
+    assert result.final_in_contact
+    assert abs(result.energy_budget().residual_j) < 1e-9
+
+
+def test_a_commanded_speed_step_in_contact_is_resolved_at_its_instant() -> None:
+    for t_step in (1.0, 1.003, 1.007):
+        schedule = SpeedSchedule(kmh_to_mps(10.0), [SpeedPoint(t_step, kmh_to_mps(12.0))])
+        result = simulate(PantographParameters(), schedule, 2.0)
+        at_step = [i for i in result.impacts if i.t_s == pytest.approx(t_step, abs=1e-12)]
+        leaves = [a for a, _, c in result.intervals() if not c and a == pytest.approx(t_step)]
+        assert at_step or leaves                      # an impact, or a separation, right then
+        if at_step:
+            assert at_step[0].cause.value == 'speed_change'
