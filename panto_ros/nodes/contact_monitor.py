@@ -24,7 +24,7 @@ from typing import Any
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import InvalidHandle, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -34,6 +34,11 @@ from panto_ros.monitor import ContactMonitor, Level, MonitorConfig, MonitorOutpu
 from panto_ros.monitor import assess as assess_quality
 from panto_ros.ros import messages, qos
 from panto_ros.ros.parameters import ParamSpec, check_all, declare
+
+#: messages taken in one callback beyond the one the executor delivered: the executor hands
+#: over one message per pass at a high fixed cost; taking what else is waiting keeps the
+#: monitor up with a simulator that publishes several samples per turn
+TAKE_BATCH_MAX = 1000
 
 _DEFAULT = MonitorConfig()
 _LIMITS = Thresholds()
@@ -163,7 +168,28 @@ class ContactMonitorNode(Node):
         )
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
+    def output_subscriber_count(self) -> int:
+        """The smallest number of matched subscriptions over the three outputs."""
+        return min(pub.get_subscription_count()
+                   for pub in (self._loss_pub, self._stats_pub, self._diag_pub))
+
     def _on_state(self, msg: PantographState) -> None:
+        self._state(msg)
+        for _ in range(TAKE_BATCH_MAX):
+            taken = _take(self._state_sub)
+            if taken is None:
+                break
+            self._state(taken)
+
+    def _on_impact(self, msg: ImpactEvent) -> None:
+        self._impact(msg)
+        for _ in range(TAKE_BATCH_MAX):
+            taken = _take(self._impact_sub)
+            if taken is None:
+                break
+            self._impact(taken)
+
+    def _state(self, msg: PantographState) -> None:
         out = self.monitor.add_state(messages.state_record(msg))
         if out.restarted:
             self.get_logger().info(
@@ -177,7 +203,7 @@ class ContactMonitorNode(Node):
             )
         self._publish(out)
 
-    def _on_impact(self, msg: ImpactEvent) -> None:
+    def _impact(self, msg: ImpactEvent) -> None:
         self._publish(self.monitor.add_impact(messages.impact_record(msg)))
 
     def _publish(self, out: MonitorOutput) -> None:
@@ -227,6 +253,16 @@ class ContactMonitorNode(Node):
         else:
             self.monitor = ContactMonitor(config)
             self.get_logger().info('monitor settings changed: statistics restart')
+
+
+def _take(subscription: Any) -> Any:
+    """The next waiting message of a subscription, or None (as the executor takes it)."""
+    try:
+        with subscription.handle:
+            taken = subscription.handle.take_message(subscription.msg_type, False)
+    except InvalidHandle:
+        return None
+    return None if taken is None else taken[0]
 
 
 def main(args: list[str] | None = None) -> int:

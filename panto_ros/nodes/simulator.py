@@ -4,7 +4,8 @@ Publishes ``/panto/state`` (PantographState, sample k at t_k = k * (1 / publish_
 computed from k, never accumulated), every impact on ``/panto/impact`` at its exact time
 (always before the state sample that follows it) and ``/clock``. Listens to ``/panto/speed_cmd``:
 each SpeedCommand applies at the simulation time it names (a ramp rate > 0 ramps through
-``core.schedule.ramp_at_rate``); a command for a time already passed applies at once and
+``core.schedule.ramp_at_rate``, each step applied as a ramp step, as ``core.run.simulate``
+does); a command for a time already passed applies at once and
 is logged as late; a malformed command is refused with one log line.
 
 Pacing: the node publishes in *turns* (callbacks of its own zero-period timer); a turn
@@ -71,35 +72,98 @@ MIN_PACE_PERIOD_S = 0.0005
 SPECS: list[ParamSpec] = [
     *model_specs(),
     ParamSpec('initial_speed_kmh', 0.0, 'running speed at t = 0', 'km/h', 0.0, MAX_SPEED_KMH),
-    ParamSpec('initial_strip_offset_m', 0.0,
-              'initial strip displacement from its static position (>= 0: away from the '
-              'line)', 'm', 0.0, 1.0),
-    ParamSpec('initial_strip_velocity_mps', 0.0, 'initial strip velocity (+: away from the line)',
-              'm/s', -10.0, 10.0),
-    ParamSpec('initial_body_offset_m', 0.0, 'initial body displacement from its static position',
-              'm', -1.0, 1.0),
+    ParamSpec(
+        'initial_strip_offset_m',
+        0.0,
+        'initial strip displacement from its static position (>= 0: away from the line)',
+        'm',
+        0.0,
+        1.0,
+    ),
+    ParamSpec(
+        'initial_strip_velocity_mps',
+        0.0,
+        'initial strip velocity (+: away from the line)',
+        'm/s',
+        -10.0,
+        10.0,
+    ),
+    ParamSpec(
+        'initial_body_offset_m',
+        0.0,
+        'initial body displacement from its static position',
+        'm',
+        -1.0,
+        1.0,
+    ),
     ParamSpec('initial_body_velocity_mps', 0.0, 'initial body velocity', 'm/s', -10.0, 10.0),
-    ParamSpec('initial_phase_rad', 0.0, 'corrugation phase under the strip at t = 0', 'rad',
-              0.0, 2.0 * math.pi),
-    ParamSpec('publish_rate_hz', 1000.0, 'state samples per second of simulation time', 'Hz',
-              1.0, 100000.0),
-    ParamSpec('clock_rate_hz', 100.0,
-              '/clock messages per second of simulation time (at most one per sample)', 'Hz',
-              1.0, 100000.0),
-    ParamSpec('real_time_factor', 1.0,
-              'simulation seconds per wall second; 0 = as fast as possible without loss',
-              '1', 0.0, 10000.0, runtime=True),
-    ParamSpec('duration_s', 0.0, 'simulated time after which the node stops; 0 = no limit', 's',
-              0.0, 1.0e7),
+    ParamSpec(
+        'initial_phase_rad',
+        0.0,
+        'corrugation phase under the strip at t = 0',
+        'rad',
+        0.0,
+        2.0 * math.pi,
+    ),
+    ParamSpec(
+        'publish_rate_hz',
+        1000.0,
+        'state samples per second of simulation time',
+        'Hz',
+        1.0,
+        100000.0,
+    ),
+    ParamSpec(
+        'clock_rate_hz',
+        100.0,
+        '/clock messages per second of simulation time (at most one per sample)',
+        'Hz',
+        1.0,
+        100000.0,
+    ),
+    ParamSpec(
+        'real_time_factor',
+        1.0,
+        'simulation seconds per wall second; 0 = as fast as possible without loss',
+        '1',
+        0.0,
+        10000.0,
+        runtime=True,
+    ),
+    ParamSpec(
+        'duration_s',
+        0.0,
+        'simulated time after which the node stops; 0 = no limit',
+        's',
+        0.0,
+        1.0e7,
+    ),
     ParamSpec('frame_id', messages.DEFAULT_FRAME_ID, 'frame_id of the message headers'),
-    ParamSpec('batch_size', 1,
-              'state samples per turn; keep 1 with the wait-set executors (one take per '
-              'subscription per wait), larger with the EventsExecutor', '1', 1, 10000),
-    ParamSpec('min_state_subscribers', 0,
-              'matched /panto/state subscriptions required before the run starts', '1', 0, 1000),
-    ParamSpec('min_impact_subscribers', 0,
-              'matched /panto/impact subscriptions required before the run starts', '1', 0,
-              1000),
+    ParamSpec(
+        'batch_size',
+        1,
+        'state samples per turn; keep 1 with the wait-set executors (one take per '
+        'subscription per wait), larger with the EventsExecutor',
+        '1',
+        1,
+        10000,
+    ),
+    ParamSpec(
+        'min_state_subscribers',
+        0,
+        'matched /panto/state subscriptions required before the run starts',
+        '1',
+        0,
+        1000,
+    ),
+    ParamSpec(
+        'min_impact_subscribers',
+        0,
+        'matched /panto/impact subscriptions required before the run starts',
+        '1',
+        0,
+        1000,
+    ),
     ParamSpec('autostart', True, 'start by itself (else wait for the ~/start service)'),
 ]
 _SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
@@ -142,26 +206,41 @@ def build_config(values: dict[str, Any]) -> SimConfig:
     params = PantographParameters(**{name: values[name] for name in _MODEL_NAMES})
     sc = params.scales
     phase = float(values['initial_phase_rad'])
-    offsets = [values[n] for n in ('initial_strip_offset_m', 'initial_strip_velocity_mps',
-                                   'initial_body_offset_m', 'initial_body_velocity_mps')]
+    offsets = [
+        values[n]
+        for n in (
+            'initial_strip_offset_m',
+            'initial_strip_velocity_mps',
+            'initial_body_offset_m',
+            'initial_body_velocity_mps',
+        )
+    ]
     initial = None
     if any(offsets) or phase != 0.0:
         line = sc.length_m * (sc.line_offset + sc.epsilon * math.sin(phase))
         initial = InitialState(
-            strip_displacement_m=line + offsets[0], strip_velocity_mps=offsets[1],
-            body_displacement_m=sc.length_m + offsets[2], body_velocity_mps=offsets[3],
-            corrugation_phase_rad=phase)
+            strip_displacement_m=line + offsets[0],
+            strip_velocity_mps=offsets[1],
+            body_displacement_m=sc.length_m + offsets[2],
+            body_velocity_mps=offsets[3],
+            corrugation_phase_rad=phase,
+        )
     speed = kmh_to_mps(values['initial_speed_kmh'])
-    ImpactOscillator(params, speed, initial)          # refuses impossible initial states
+    ImpactOscillator(params, speed, initial)  # refuses impossible initial states
     rate = float(values['publish_rate_hz'])
     return SimConfig(
-        params=params, initial_speed_mps=speed, initial=initial, rate_hz=rate,
+        params=params,
+        initial_speed_mps=speed,
+        initial=initial,
+        rate_hz=rate,
         clock_every=max(1, round(rate / float(values['clock_rate_hz']))),
-        duration_s=float(values['duration_s']), frame_id=str(values['frame_id']),
+        duration_s=float(values['duration_s']),
+        frame_id=str(values['frame_id']),
         batch_size=int(values['batch_size']),
         min_state_subscribers=int(values['min_state_subscribers']),
         min_impact_subscribers=int(values['min_impact_subscribers']),
-        autostart=bool(values['autostart']))
+        autostart=bool(values['autostart']),
+    )
 
 
 def command_problem(msg: SpeedCommand) -> str | None:
@@ -208,11 +287,11 @@ class Simulator(Node):
         self._impact_pub = self.create_publisher(ImpactEvent, '/panto/impact', qos.STREAM)
         self._clock_pub = self.create_publisher(Clock, '/clock', qos.CLOCK)
         self._command_sub = self.create_subscription(
-            SpeedCommand, '/panto/speed_cmd', self._on_command, qos.COMMANDS)
+            SpeedCommand, '/panto/speed_cmd', self._on_command, qos.COMMANDS
+        )
         self._reset_srv = self.create_service(Trigger, '~/reset', self._on_reset)
         self._start_srv = self.create_service(Trigger, '~/start', self._on_start)
-        # a zero-period timer, cancelled while idle: one turn per executor pass; works in
-        # the wait-set executors and in the EventsExecutor (which has no guard conditions)
+        # a zero-period timer, cancelled while idle: one turn per executor pass
         self._turn = self.create_timer(0.0, self._on_turn, autostart=False)
         self._pace_timer = self.create_timer(self._pace_period(), self._on_pace)
         self.add_post_set_parameters_callback(self._after_set_parameters)
@@ -227,11 +306,11 @@ class Simulator(Node):
         """(Re)start the run from the initial state at t = 0 with the current config."""
         cfg = self._config
         self._osc = ImpactOscillator(cfg.params, cfg.initial_speed_mps, cfg.initial)
-        self._t_s = 0.0                 # time the integrator has reached [s]
+        self._t_s = 0.0  # time the integrator has reached [s]
         self._last_k = cfg.last_index
-        self._k_computed = 0            # next sample index to compute
-        self._k_published = 0           # next sample index to publish
-        self._out: deque[tuple[float, bool, Any]] = deque()   # (t, is_state, message)
+        self._k_computed = 0  # next sample index to compute
+        self._k_published = 0  # next sample index to publish
+        self._out: deque[tuple[float, bool, Any]] = deque()  # (t, is_state, message)
         self._impacts_queued = 0
         self._pending: list[tuple[float, int, _Command]] = []
         self._ramp: deque[tuple[float, float]] = deque()
@@ -256,7 +335,8 @@ class Simulator(Node):
             self.get_logger().info(
                 f'run started: {mps_to_kmh(self._osc.speed_mps):.3f} km/h, '
                 f'{self._config.rate_hz:g} Hz, real_time_factor {self._rtf:g}, duration '
-                f'{self._config.duration_s:g} s')
+                f'{self._config.duration_s:g} s'
+            )
             self._trigger()
 
     @property
@@ -269,9 +349,11 @@ class Simulator(Node):
 
     def _ready_to_start(self) -> bool:
         cfg = self._config
-        return (cfg.autostart
-                and self._state_pub.get_subscription_count() >= cfg.min_state_subscribers
-                and self._impact_pub.get_subscription_count() >= cfg.min_impact_subscribers)
+        return (
+            cfg.autostart
+            and self._state_pub.get_subscription_count() >= cfg.min_state_subscribers
+            and self._impact_pub.get_subscription_count() >= cfg.min_impact_subscribers
+        )
 
     # -- pacing ------------------------------------------------------------------------
 
@@ -279,8 +361,9 @@ class Simulator(Node):
         rtf = float(self._values['real_time_factor'])
         if rtf <= 0.0:
             return IDLE_PERIOD_S
-        return min(IDLE_PERIOD_S, max(MIN_PACE_PERIOD_S,
-                                      1.0 / (self._values['publish_rate_hz'] * rtf)))
+        return min(
+            IDLE_PERIOD_S, max(MIN_PACE_PERIOD_S, 1.0 / (self._values['publish_rate_hz'] * rtf))
+        )
 
     def _trigger(self) -> None:
         if not self._turn_pending:
@@ -323,7 +406,7 @@ class Simulator(Node):
                 continue
             t, is_state, msg = self._out[0]
             if t > limit:
-                return                  # the pace timer triggers the next turn
+                return  # the pace timer triggers the next turn
             self._out.popleft()
             if is_state:
                 self._publish_state(msg)
@@ -351,12 +434,17 @@ class Simulator(Node):
         self.finished = True
         wall = time.monotonic() - self._wall_start
         sim = self.sim_time_s
-        summary = {'samples': self._k_published, 'impacts': self.impacts_published,
-                   'sim_time_s': sim, 'wall_time_s': wall,
-                   'real_time_factor': sim / wall if wall > 0.0 else math.inf}
+        summary = {
+            'samples': self._k_published,
+            'impacts': self.impacts_published,
+            'sim_time_s': sim,
+            'wall_time_s': wall,
+            'real_time_factor': sim / wall if wall > 0.0 else math.inf,
+        }
         self.get_logger().info(
             f'duration reached: {summary["samples"]} samples, {summary["impacts"]} impacts, '
-            f'{sim:g} s simulated in {wall:.3f} s wall ({summary["real_time_factor"]:.1f}x)')
+            f'{sim:g} s simulated in {wall:.3f} s wall ({summary["real_time_factor"]:.1f}x)'
+        )
         self.done.set_result(summary)
 
     def wait_for_subscribers_ack(self, timeout_s: float = 5.0) -> bool:
@@ -421,8 +509,13 @@ class Simulator(Node):
     def _queue_impacts(self, impacts: list[Impact]) -> None:
         restitution = self._config.params.restitution
         for impact in impacts:
-            self._out.append((impact.t_s, False,
-                              messages.impact_message(impact, restitution, self._config.frame_id)))
+            self._out.append(
+                (
+                    impact.t_s,
+                    False,
+                    messages.impact_message(impact, restitution, self._config.frame_id),
+                )
+            )
         self._impacts_queued += len(impacts)
 
     def _next_change(self) -> float | None:
@@ -442,10 +535,10 @@ class Simulator(Node):
             if command.rate_mps2 > 0.0:
                 steps = ramp_at_rate(t_s, osc.speed_mps, command.target_mps, command.rate_mps2)
                 self._ramp.extend(steps[1:])
-                return osc.set_speed(steps[0][1])
+                return osc.set_speed(steps[0][1], ramp_step=True)
             return osc.set_speed(command.target_mps)
         _, speed = self._ramp.popleft()
-        return osc.set_speed(speed)
+        return osc.set_speed(speed, ramp_step=True)
 
     # -- wire inputs -------------------------------------------------------------------
 
@@ -464,19 +557,20 @@ class Simulator(Node):
         if 0.0 < requested < now:
             self.get_logger().warning(
                 f'late speed command: apply_at {requested:.9f} s is before the simulation '
-                f'time {now:.9f} s; applied at {now:.9f} s')
+                f'time {now:.9f} s; applied at {now:.9f} s'
+            )
         item = (at, len(self._received) - 1, command)
         bisect.insort(self._pending, item, key=lambda entry: (entry[0], entry[1]))
         self.get_logger().info(
             f'speed command: {mps_to_kmh(command.target_mps):.3f} km/h at {at:.6f} s'
-            + (f', ramp {command.rate_mps2:g} m/s^2' if command.rate_mps2 > 0.0 else ''))
+            + (f', ramp {command.rate_mps2:g} m/s^2' if command.rate_mps2 > 0.0 else '')
+        )
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self._config = build_config(self._values)
         self._restart()
         response.success = True
-        response.message = (f'restarted at t = 0 with {len(self._received)} command(s) '
-                            're-applied')
+        response.message = f'restarted at t = 0 with {len(self._received)} command(s) re-applied'
         self.get_logger().info(response.message)
         return response
 
@@ -519,7 +613,8 @@ class Simulator(Node):
                 self._trigger()
             else:
                 self.get_logger().info(
-                    f'{param.name} = {param.value!r} staged: takes effect at the next ~/reset')
+                    f'{param.name} = {param.value!r} staged: takes effect at the next ~/reset'
+                )
 
 
 def main(args: list[str] | None = None) -> int:
