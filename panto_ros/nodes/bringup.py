@@ -216,6 +216,7 @@ class Bringup:
         self.simulator.start()
         self.executor.spin_until_future_complete(self.simulator.done)
         result = dict(self.simulator.done.result())
+        result['state_subscribers'] = self.simulator._state_pub.get_subscription_count()
         samples = result['samples']
 
         def drained() -> bool:
@@ -263,6 +264,10 @@ def format_summary(result: dict[str, Any]) -> str:
     if 'bag' in result:
         lines.append(f"bag: {result['bag']} ({result['recorded'].get('/panto/state', 0)} "
                      'state messages)')
+    expected = 2 if 'bag' in result else 1
+    if result.get('state_subscribers', expected) > expected:
+        lines.append(f"note: {result['state_subscribers']} /panto/state subscribers (other "
+                     'processes on this ROS_DOMAIN_ID?); the simulator waits for all of them')
     if not result.get('drained', True):
         lines.append('warning: not every message reached the monitor/recorder in time')
     return '\n'.join(lines)
