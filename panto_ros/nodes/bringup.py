@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import math
 import sys
 from collections.abc import Callable
@@ -237,13 +238,28 @@ class Bringup:
         return result
 
     def close(self) -> None:
-        """Close the bag and destroy the nodes."""
+        """Close the bag (writing parameters.json into it) and destroy the nodes."""
         if self.recorder is not None:
             self.recorder.close()
+            self._write_parameters(Path(self.recorder.bag_path) / 'parameters.json')
         for node in reversed(self.nodes):
             self.executor.remove_node(node)
             node.destroy_node()
         self.nodes.clear()
+
+
+    def _write_parameters(self, path: Path) -> None:
+        """The run's model parameters and programme, for analysis of the bag."""
+        cfg = self.simulator._config
+        doc = {'scenario': self.scenario.name, 'parameters': cfg.params.as_dict(),
+               'initial_speed_kmh': self.scenario.simulator.get('initial_speed_kmh', 0.0),
+               'publish_rate_hz': cfg.rate_hz, 'duration_s': cfg.duration_s,
+               'speed': self.scenario.speed,
+               'speed_commands': [list(c) for c in self.speed.commands]}
+        try:
+            path.write_text(json.dumps(doc, indent=2) + '\n', encoding='utf-8')
+        except OSError as err:
+            print(f'bringup: cannot write {path}: {err}', file=sys.stderr)
 
 
 def format_summary(result: dict[str, Any]) -> str:
@@ -296,12 +312,18 @@ def main(args: list[str] | None = None) -> int:
     parser.add_argument('--real-time-factor', type=float, default=None)
     parser.add_argument('--duration', type=float, default=None, help='simulated time [s]')
     parser.add_argument('--record', default=None, help='record to this bag directory')
+    parser.add_argument('--executor', choices=['events', 'single'], default=None,
+                        help='accepted for compatibility; the suite always runs in one '
+                        'SingleThreadedExecutor (see the module docstring)')
     opts = parser.parse_args(own)
     try:
         scenario = load_scenario(opts.scenario or _default_scenario())
     except ScenarioError as err:
         print(f'bringup: {err}', file=sys.stderr)
         return 1
+    if opts.executor == 'events':
+        print('bringup: --executor events is not used (see docs/nodes.md); running in a '
+              'SingleThreadedExecutor', file=sys.stderr)
     if opts.real_time_factor is not None:
         scenario.simulator['real_time_factor'] = opts.real_time_factor
     if opts.duration is not None:

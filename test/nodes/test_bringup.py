@@ -65,3 +65,7 @@ def test_bringup_runs_the_default_ramp_like_the_core(ros_context, tmp_path):
     assert result['contact_losses'] == len(ended)
     assert result['recorded']['/panto/state'] == 4001
     assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
+    import json
+
+    saved = json.loads((tmp_path / 'bag' / 'parameters.json').read_text())
+    assert saved['parameters'] == PantographParameters().as_dict()
