@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from pathlib import Path
 
 from panto_ros.bag.errors import BagError, BagWarning
 
@@ -48,7 +49,30 @@ def _parser() -> argparse.ArgumentParser:
         metavar='S',
         help='wait up to S seconds for a subscriber on every topic before starting',
     )
+    compare = commands.add_parser(
+        'compare',
+        help='differences between a golden bag and another run (regression)',
+        description='List the differences between a golden bag and a candidate bag: impacts, '
+        'sampled states and monitor outputs (exit 0: they agree, 3: they differ).',
+    )
+    compare.add_argument('golden', metavar='GOLDEN', help='the reference bag')
+    compare.add_argument('candidate', metavar='CANDIDATE', help='the bag to check')
+    compare.add_argument('--time-tol', type=float, default=1e-9, metavar='S',
+                         help='allowed time difference [s] (default 1e-9)')
+    compare.add_argument('--rel-tol', type=float, default=1e-7, metavar='R',
+                         help="allowed difference relative to each field's scale (default 1e-7)")
     return parser
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from panto_ros.analysis.regression import Tolerances, compare_bags
+
+    differences = compare_bags(Path(args.golden), Path(args.candidate),
+                               Tolerances(time_s=args.time_tol, relative=args.rel_tol))
+    for line in differences:
+        print(line)
+    print(f'{len(differences)} difference(s)' if differences else 'bags agree')
+    return 3 if differences else 0
 
 
 def _info(path: str) -> int:
@@ -120,6 +144,8 @@ def main(argv: list[str]) -> int:
     try:
         if args.verb == 'info':
             return _info(args.bag)
+        if args.verb == 'compare':
+            return _compare(args)
         return _play(args)
     except BagError as exc:
         print(f'panto bag {args.verb}: error: {exc}', file=sys.stderr)

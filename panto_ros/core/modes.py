@@ -128,7 +128,7 @@ def contact_segment(sc: Scales, t0: float, omega: float, theta0: float,
 
 
 def required_contact_force(sc: Scales, omega: float, theta: float, body_x: float) -> float:
-    """Force the line must exert to keep the strip on it at this instant: mu x_t'' + kappa (x_t - x_b)."""
+    """Force the line must exert to keep the strip on it now: mu x_t'' + kappa (x_t - x_b)."""
     line_x = sc.line_offset + sc.epsilon * math.sin(theta)
     line_a = -sc.epsilon * omega * omega * math.sin(theta)
     return sc.mu * line_a + sc.kappa * (line_x - body_x)

@@ -44,8 +44,8 @@ def check_range(name: str, value: float) -> None:
         left = '[' if low_incl else '('
         right = ']' if high_incl else ')'
         raise ParameterError(
-            f'{name} = {value!r} {unit} is outside the allowed range {left}{low:g}, {high:g}{right}'
-            ' (finite values only)')
+            f'{name} = {value!r} {unit} is outside the allowed range '
+            f'{left}{low:g}, {high:g}{right} (finite values only)')
 
 
 #: restitution chosen from the Figure 2 evidence, see docs/restitution.md

@@ -14,7 +14,13 @@ import numpy as np
 from panto_ros.core.parameters import PantographParameters
 from panto_ros.core.schedule import SpeedSchedule
 from panto_ros.core.simulator import (
-    ImpactOscillator, InitialState, Impact, StateSamples, Trajectory, Transition)
+    Impact,
+    ImpactOscillator,
+    InitialState,
+    StateSamples,
+    Trajectory,
+    Transition,
+)
 from panto_ros.core.theory import critical_speeds
 
 #: railway practice counts losses of contact of at least 5 ms as arcs (EN 50317)

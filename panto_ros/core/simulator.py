@@ -25,8 +25,13 @@ from enum import Enum
 import numpy as np
 
 from panto_ros.core.modes import (
-    ModalBasis, Segment, contact_segment, flight_segment, mechanical_energy,
-    required_contact_force)
+    ModalBasis,
+    Segment,
+    contact_segment,
+    flight_segment,
+    mechanical_energy,
+    required_contact_force,
+)
 from panto_ros.core.parameters import PantographParameters, ParameterError, Scales
 from panto_ros.core.trig import first_crossing
 
@@ -246,7 +251,8 @@ class ImpactOscillator:
             raise ParameterError(f'initial state must be finite, got {init}')
         xe = (init.strip_displacement_m / sc.length_m if init.strip_displacement_m is not None
               else sc.line_offset + sc.epsilon * math.sin(theta))
-        xb = init.body_displacement_m / sc.length_m if init.body_displacement_m is not None else 1.0
+        xb = (init.body_displacement_m / sc.length_m if init.body_displacement_m is not None
+              else 1.0)
         ve = init.strip_velocity_mps / sc.velocity_mps
         vb = init.body_velocity_mps / sc.velocity_mps
         gap = xe - sc.line_offset - sc.epsilon * math.sin(theta)

@@ -113,6 +113,9 @@ def natural_frequencies(params: PantographParameters) -> NaturalFrequencies:
 
 
 def resonance_speed_mps(params: PantographParameters) -> float:
-    """Speed at which the corrugation excites the body at its contact resonance, omega^2 = kappa + 1."""
+    """Speed [m/s] at which the corrugation excites the body's contact resonance.
+
+    That is omega^2 = kappa + 1.
+    """
     sc = params.scales
     return sc.speed_mps(math.sqrt(sc.kappa + 1.0))

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from core.ivp_reference import run_reference
 from panto_ros.core.parameters import PantographParameters
 from panto_ros.core.run import simulate
-from core.ivp_reference import run_reference
 
 TABLE1 = dict(m_e=10.0, m_b=3000.0, k_p=15000.0, k_s=30000.0, a=0.25e-3, lam=0.20, d_s=4e-3)
 

@@ -5,7 +5,12 @@ from __future__ import annotations
 import pytest
 
 from panto_ros.core.schedule import (
-    ScheduleError, SpeedPoint, SpeedSchedule, ramp_at_rate, ramp_steps)
+    ScheduleError,
+    SpeedPoint,
+    SpeedSchedule,
+    ramp_at_rate,
+    ramp_steps,
+)
 
 
 def test_a_ramp_travels_exactly_the_distance_of_the_continuous_ramp() -> None:

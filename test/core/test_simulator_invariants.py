@@ -64,7 +64,8 @@ def _check(result) -> None:  # noqa: ANN001
         if i.chatter_end or alpha == 0:
             expected_after, expected_loss = i.line_velocity_mps, 0.5 * p.strip_mass_kg * u * u
         else:
-            expected_after = -alpha * i.strip_velocity_before_mps + (1 + alpha) * i.line_velocity_mps
+            expected_after = (-alpha * i.strip_velocity_before_mps
+                              + (1 + alpha) * i.line_velocity_mps)
             expected_loss = 0.5 * p.strip_mass_kg * (1 - alpha ** 2) * u * u
         assert abs(i.strip_velocity_after_mps - expected_after) <= 10 * vel
         assert abs(i.energy_loss_j - expected_loss) <= 1e-12 * max(sc.energy_j, expected_loss)

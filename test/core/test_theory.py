@@ -10,8 +10,12 @@ from scipy.integrate import solve_ivp
 
 from panto_ros.core.parameters import PantographParameters
 from panto_ros.core.theory import (
-    contact_force_coefficient, critical_speeds, natural_frequencies, resonance_speed_mps,
-    steady_contact_force_n)
+    contact_force_coefficient,
+    critical_speeds,
+    natural_frequencies,
+    resonance_speed_mps,
+    steady_contact_force_n,
+)
 
 
 def test_contact_force_formula_matches_a_numerical_contact_solution() -> None:
