@@ -46,7 +46,11 @@ MSG_DIR = ROOT / 'msg_defs' / 'msg'
 def _isolate_dds() -> str:
     domain = os.environ.get('PANTO_TEST_DOMAIN_ID', '').strip()
     if not domain:
-        domain = str(random.SystemRandom().randint(1, 101))
+        # never the domain the calling shell uses (tools/env.sh derives one per checkout):
+        # a developer's running nodes there would join the tests' graph
+        taken = os.environ.get('ROS_DOMAIN_ID', '').strip()
+        domain = str(random.SystemRandom().choice(
+            [d for d in range(1, 102) if str(d) != taken]))
     elif not domain.isdigit() or not 0 <= int(domain) <= 232:
         raise pytest.UsageError(f'PANTO_TEST_DOMAIN_ID={domain!r} is not a domain id 0..232')
     os.environ['ROS_DOMAIN_ID'] = domain
