@@ -16,8 +16,7 @@ import zlib
 from collections.abc import Iterator
 from io import BytesIO
 from pathlib import Path
-from types import TracebackType
-from typing import NamedTuple, Self
+from typing import NamedTuple
 
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
@@ -34,6 +33,7 @@ from mcap.records import (
     Statistics,
 )
 
+from panto_ros.bag._lifecycle import OpenClose
 from panto_ros.bag.errors import BagFormatError, BagTruncatedError
 
 __all__ = ['MAGIC', 'McapFile', 'RawRecord', 'ScanResult']
@@ -114,7 +114,7 @@ def _decompress(chunk: Chunk, where: str) -> bytes:
     return data
 
 
-class McapFile:
+class McapFile(OpenClose):
     """One MCAP file, memory-mapped. Use as a context manager.
 
     Args:
@@ -126,18 +126,6 @@ class McapFile:
         self._file: object | None = None
         self._map: mmap.mmap | None = None
         self._size = 0
-
-    def __enter__(self) -> Self:
-        self.open()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     @property
     def size(self) -> int:

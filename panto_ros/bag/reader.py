@@ -25,9 +25,9 @@ import re
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import TYPE_CHECKING, NamedTuple, Self
 
+from panto_ros.bag._lifecycle import OpenClose
 from panto_ros.bag._mcap import McapFile, RawRecord, ScanResult
 from panto_ros.bag.definitions import MessageDefinition
 from panto_ros.bag.errors import (
@@ -128,7 +128,7 @@ def _split_key(path: Path) -> tuple[str, int, str]:
     return (path.name[: match.start()], int(match[1]), path.name)
 
 
-class BagReader:
+class BagReader(OpenClose):
     """Reads a bag. The constructor does no I/O; use ``with`` or :meth:`open`.
 
     Args:
@@ -192,17 +192,6 @@ class BagReader:
             file.close()
         self._files = []
         self._opened = False
-
-    def __enter__(self) -> Self:
-        return self.open()
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     # -- what is in the bag ------------------------------------------------------------
 

@@ -33,12 +33,12 @@ import os
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from types import TracebackType
 from typing import NamedTuple, Self
 
 from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 
+from panto_ros.bag._lifecycle import OpenClose
 from panto_ros.bag.definitions import MessageDefinition, full_definition, type_hash
 from panto_ros.bag.errors import BagWriterError
 from panto_ros.bag.metadata import (
@@ -145,7 +145,7 @@ def _parse_compression(value: Compression | str) -> Compression:
         raise ValueError(f'unknown compression {value!r}; choose one of {choices}') from exc
 
 
-class BagWriter:
+class BagWriter(OpenClose):
     """Writes a rosbag2-layout MCAP bag.
 
     Use as a context manager, or call :meth:`open` and :meth:`close`::
@@ -285,17 +285,6 @@ class BagWriter:
         finally:
             self._closed = True
             self._write_metadata()
-
-    def __enter__(self) -> Self:
-        return self.open()
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
 
     # -- topics and messages -----------------------------------------------------------
 
