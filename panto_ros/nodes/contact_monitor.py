@@ -33,7 +33,7 @@ from panto_msgs.msg import ContactLossEvent, ContactStatistics, ImpactEvent, Pan
 from panto_ros.monitor import ContactMonitor, Level, MonitorConfig, MonitorOutput, Thresholds
 from panto_ros.monitor import assess as assess_quality
 from panto_ros.ros import messages, qos
-from panto_ros.ros.parameters import ParamSpec, check_all, declare
+from panto_ros.ros.parameters import ParamSpec, check_all, declare, set_parameters_result
 
 #: messages taken in one callback beyond the one the executor delivered: the executor hands
 #: over one message per pass at a high fixed cost; taking what else is waiting keeps the
@@ -236,10 +236,7 @@ class ContactMonitorNode(Node):
 
     def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         reason = check_all(_SPEC_BY_NAME, params)
-        if reason is not None:
-            self.get_logger().warning(f'parameter change refused: {reason}')
-            return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True)
+        return set_parameters_result(self, reason)
 
     def _after_set_parameters(self, params: list[Parameter]) -> None:
         changed = [p for p in params if p.name in _SPEC_BY_NAME]

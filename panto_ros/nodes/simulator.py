@@ -56,7 +56,13 @@ from panto_ros.core.schedule import ramp_at_rate
 from panto_ros.core.simulator import Advance, Impact, ImpactOscillator, InitialState
 from panto_ros.core.units import kmh_to_mps, mps_to_kmh
 from panto_ros.ros import messages, qos
-from panto_ros.ros.parameters import ParamSpec, check_all, declare, model_specs
+from panto_ros.ros.parameters import (
+    ParamSpec,
+    check_all,
+    declare,
+    model_specs,
+    set_parameters_result,
+)
 
 #: fastest running speed accepted from commands and parameters [km/h]
 MAX_SPEED_KMH = 400.0
@@ -595,10 +601,7 @@ class Simulator(Node):
                 build_config(values)
             except ParameterError as err:
                 reason = str(err)
-        if reason is not None:
-            self.get_logger().warning(f'parameter change refused: {reason}')
-            return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True)
+        return set_parameters_result(self, reason)
 
     def _after_set_parameters(self, params: list[Parameter]) -> None:
         for param in params:

@@ -36,7 +36,7 @@ from panto_msgs.msg import SpeedCommand
 from panto_ros.core.schedule import ScheduleError, SpeedSchedule
 from panto_ros.core.units import kmh_to_mps
 from panto_ros.ros import messages, qos
-from panto_ros.ros.parameters import ParamSpec, check_all, declare
+from panto_ros.ros.parameters import ParamSpec, check_all, declare, set_parameters_result
 
 #: fastest speed accepted [km/h] (as the simulator)
 MAX_SPEED_KMH = 400.0
@@ -201,10 +201,7 @@ class SpeedCommandNode(Node):
                     load_schedule(values['schedule_file'], values.get('initial_speed_kmh', 0.0))
                 except ScheduleError as err:
                     reason = str(err)
-        if reason is not None:
-            self.get_logger().warning(f'parameter change refused: {reason}')
-            return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True)
+        return set_parameters_result(self, reason)
 
     def _after_set_parameters(self, params: list[Parameter]) -> None:
         for param in params:

@@ -20,6 +20,7 @@ from rcl_interfaces.msg import (
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
+    SetParametersResult,
 )
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
@@ -178,3 +179,16 @@ def check_all(specs: dict[str, ParamSpec], params: Iterable[Parameter]) -> str |
             if reason is not None:
                 return reason
     return None
+
+
+def set_parameters_result(node: Node, reason: str | None) -> SetParametersResult:
+    """The on-set callback's answer: accepted, or refused for ``reason`` (logged as a warning).
+
+    Args:
+        node: The node whose parameters are being set (its logger reports a refusal).
+        reason: Why the change is refused (e.g. from :func:`check_all`), or None to accept it.
+    """
+    if reason is not None:
+        node.get_logger().warning(f'parameter change refused: {reason}')
+        return SetParametersResult(successful=False, reason=reason)
+    return SetParametersResult(successful=True)
