@@ -21,11 +21,9 @@ import dataclasses
 import sys
 from typing import Any
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidHandle, ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -33,6 +31,7 @@ from panto_msgs.msg import ContactLossEvent, ContactStatistics, ImpactEvent, Pan
 from panto_ros.monitor import ContactMonitor, Level, MonitorConfig, MonitorOutput, Thresholds
 from panto_ros.monitor import assess as assess_quality
 from panto_ros.ros import messages, qos
+from panto_ros.ros.main import run_node
 from panto_ros.ros.parameters import ParamSpec, check_all, declare, set_parameters_result
 
 #: messages taken in one callback beyond the one the executor delivered: the executor hands
@@ -264,15 +263,7 @@ def _take(subscription: Any) -> Any:
 
 def main(args: list[str] | None = None) -> int:
     """Run the contact monitor until shut down."""
-    try:
-        with rclpy.init(args=args):
-            rclpy.spin(ContactMonitorNode())
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterException as err:
-        print(f'contact_monitor: {err}', file=sys.stderr)
-        return 1
-    return 0
+    return run_node('contact_monitor', ContactMonitorNode, args, errors=(ParameterException,))
 
 
 if __name__ == '__main__':

@@ -43,7 +43,6 @@ import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
@@ -56,6 +55,7 @@ from panto_ros.core.schedule import ramp_at_rate
 from panto_ros.core.simulator import Advance, Impact, ImpactOscillator, InitialState
 from panto_ros.core.units import kmh_to_mps, mps_to_kmh
 from panto_ros.ros import messages, qos
+from panto_ros.ros.main import run_node
 from panto_ros.ros.parameters import (
     ParamSpec,
     check_all,
@@ -620,19 +620,15 @@ class Simulator(Node):
                 )
 
 
+def _spin_to_end(node: Simulator) -> None:
+    rclpy.spin_until_future_complete(node, node.done)
+    node.wait_for_subscribers_ack()
+
+
 def main(args: list[str] | None = None) -> int:
     """Run the simulator until shut down or until duration_s is reached."""
-    try:
-        with rclpy.init(args=args):
-            node = Simulator()
-            rclpy.spin_until_future_complete(node, node.done)
-            node.wait_for_subscribers_ack()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ParameterException, ParameterError) as err:
-        print(f'simulator: {err}', file=sys.stderr)
-        return 1
-    return 0
+    return run_node('simulator', Simulator, args,
+                    errors=(ParameterException, ParameterError), spin=_spin_to_end)
 
 
 if __name__ == '__main__':

@@ -24,11 +24,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import rclpy
 import yaml
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -36,6 +34,7 @@ from panto_msgs.msg import SpeedCommand
 from panto_ros.core.schedule import ScheduleError, SpeedSchedule
 from panto_ros.core.units import kmh_to_mps
 from panto_ros.ros import messages, qos
+from panto_ros.ros.main import run_node
 from panto_ros.ros.parameters import ParamSpec, check_all, declare, set_parameters_result
 
 #: fastest speed accepted [km/h] (as the simulator)
@@ -221,15 +220,8 @@ class SpeedCommandNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Publish the speed programme and keep serving it to late joiners until shut down."""
-    try:
-        with rclpy.init(args=args):
-            rclpy.spin(SpeedCommandNode())
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ParameterException, ScheduleError) as err:
-        print(f'speed_command: {err}', file=sys.stderr)
-        return 1
-    return 0
+    return run_node('speed_command', SpeedCommandNode, args,
+                    errors=(ParameterException, ScheduleError))
 
 
 if __name__ == '__main__':

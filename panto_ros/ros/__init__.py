@@ -2,6 +2,7 @@
 
 Everything that knows both rclpy/panto_msgs and the core lives here, so that the nodes
 stay shells: ``qos`` (named QoS profiles), ``messages`` (core records <-> messages, SI,
-stamps), ``parameters`` (descriptors and validation from the core ranges) and ``convert``
-(any message -> plain data for ``panto echo``).
+stamps), ``parameters`` (descriptors and validation from the core ranges), ``main`` (the
+``main()`` of a one-node executable) and ``convert`` (any message -> plain data for
+``panto echo``).
 """
