@@ -20,6 +20,7 @@ matplotlib.use('Agg')
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from panto_ros.core.parameters import PantographParameters  # noqa: E402
@@ -265,6 +266,21 @@ def _branch_rows(rows: Sequence[Mapping[str, object]], branch: str) -> list[Mapp
     return [r for r in rows if r['branch'] == branch]
 
 
+def _mark_speeds(axes: Sequence[Axes], params: PantographParameters,
+                 onset_kmh: float | None) -> None:
+    """On each speed-axis diagram: the analytic critical speed (dashed, when finite), the
+    observed onset (dotted, when given) and a grid."""
+    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
+    for ax in axes:
+        if math.isfinite(crit):
+            ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
+                       label=f'analytic critical speed {crit:.2f} km/h')
+        if onset_kmh is not None:
+            ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
+                       label=f'observed onset {onset_kmh:.4g} km/h')
+        ax.grid(True, alpha=0.3)
+
+
 def bifurcation_diagram(points: Sequence[Mapping[str, object]],
                         section: Sequence[Mapping[str, object]],
                         impacts: Sequence[Mapping[str, object]], params: PantographParameters,
@@ -297,15 +313,7 @@ def bifurcation_diagram(points: Sequence[Mapping[str, object]],
             plotted[f'{b}_{name}'] = (x, y)
             ax.plot(x, y, marker[b], color=COLORS[b], ms=1.5, alpha=0.5, ls='none',
                     label=f'{b} sweep')
-    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
-    for ax in (ax_u, ax_g, ax_b):
-        if math.isfinite(crit):
-            ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
-                       label=f'analytic critical speed {crit:.2f} km/h')
-        if onset_kmh is not None:
-            ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
-                       label=f'observed onset {onset_kmh:.4g} km/h')
-        ax.grid(True, alpha=0.3)
+    _mark_speeds((ax_u, ax_g, ax_b), params, onset_kmh)
     ax_u.legend(loc='upper left', fontsize=8, markerscale=4)
     ax_u.set_ylabel('impact approach\nvelocity [m/s]')
     ax_g.set_ylabel('gap at section [mm]')
@@ -340,15 +348,8 @@ def loss_ratio_diagram(points: Sequence[Mapping[str, object]], params: Pantograp
         ax_l.plot(x, arc, style[b], color=COLORS[b], alpha=0.5, lw=0.8,
                   label=f'{b}: arcs >= 5 ms')
         ax_r.plot(x, rate, style[b], color=COLORS[b], marker='.', ms=3, label=f'{b} sweep')
-    crit = mps_to_kmh(critical_speeds(params).critical_speed_mps)
+    _mark_speeds((ax_l, ax_r), params, onset_kmh)
     for ax in (ax_l, ax_r):
-        if math.isfinite(crit):
-            ax.axvline(crit, color=COLORS['critical'], ls='--', lw=1.0,
-                       label=f'analytic critical speed {crit:.2f} km/h')
-        if onset_kmh is not None:
-            ax.axvline(onset_kmh, color='k', ls=':', lw=1.0,
-                       label=f'observed onset {onset_kmh:.4g} km/h')
-        ax.grid(True, alpha=0.3)
         ax.legend(loc='upper left', fontsize=8)
     ax_l.set_ylabel('time out of contact [%]\n(after settling)')
     ax_r.set_ylabel('impacts per\ncorrugation period')
