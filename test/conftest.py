@@ -20,6 +20,8 @@ Helpers (importable as ``from conftest import spin_until, parse_msg_file``):
 
 * ``spin_until(executor, predicate, timeout_s)`` spins until ``predicate()`` is true;
   returns the final value of ``predicate()``.
+* ``executor_nodes(executor)``: a context manager giving ``add(node)``; the nodes added
+  are removed from the executor and destroyed on exit.
 * ``parse_msg_file(path)`` parses a .msg file without rosidl (fields and constants).
 
 Markers: ``ros`` (uses the middleware), ``slow`` (takes more than a few seconds).
@@ -33,6 +35,7 @@ import re
 import time
 import uuid
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -89,6 +92,25 @@ def spin_until(executor: Any, predicate: Callable[[], bool], timeout_s: float,
             return bool(predicate())
         executor.spin_once(timeout_sec=min(step_s, remaining))
     return True
+
+
+@contextmanager
+def executor_nodes(executor: Any) -> Iterator[Callable[[Any], Any]]:
+    """``with executor_nodes(executor) as add:`` -- ``add(node)`` puts a node in ``executor``
+    and returns it; on exit each added node is removed and destroyed, the last one first."""
+    nodes: list[Any] = []
+
+    def add(node: Any) -> Any:
+        executor.add_node(node)
+        nodes.append(node)
+        return node
+
+    try:
+        yield add
+    finally:
+        for node in reversed(nodes):
+            executor.remove_node(node)
+            node.destroy_node()
 
 
 @dataclass(frozen=True)
@@ -179,20 +201,8 @@ def make_node(ros_context: Any, ros_executor: Any) -> Iterator[Callable[..., Any
     """Factory ``make_node(name, **kwargs)``: a node on ``ros_context``, in ``ros_executor``."""
     from rclpy.node import Node
 
-    nodes: list[Any] = []
-
-    def factory(name: str, **kwargs: Any) -> Any:
-        node = Node(name, context=ros_context, **kwargs)
-        ros_executor.add_node(node)
-        nodes.append(node)
-        return node
-
-    try:
-        yield factory
-    finally:
-        for node in reversed(nodes):
-            ros_executor.remove_node(node)
-            node.destroy_node()
+    with executor_nodes(ros_executor) as add:
+        yield lambda name, **kwargs: add(Node(name, context=ros_context, **kwargs))
 
 
 @pytest.fixture(name='spin_until')

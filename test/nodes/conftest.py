@@ -6,6 +6,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 import pytest
+from conftest import executor_nodes
 
 from nodes.helpers import Listener
 
@@ -13,19 +14,8 @@ from nodes.helpers import Listener
 @pytest.fixture
 def add_node(ros_executor: Any) -> Iterator[Callable[[Any], Any]]:
     """``add_node(node)``: put a node (built on the test's context) in the executor."""
-    nodes: list[Any] = []
-
-    def add(node: Any) -> Any:
-        ros_executor.add_node(node)
-        nodes.append(node)
-        return node
-
-    try:
+    with executor_nodes(ros_executor) as add:
         yield add
-    finally:
-        for node in reversed(nodes):
-            ros_executor.remove_node(node)
-            node.destroy_node()
 
 
 @pytest.fixture
