@@ -125,4 +125,3 @@ def write_figures(table: SweepTable, summary: dict[str, Any], params: Pantograph
         fig, _ = F.stability_map(table.points, params, param_name)
         paths['stability_map'] = F.save(fig, out / 'stability_map')[0]
     return paths
-

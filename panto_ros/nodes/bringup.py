@@ -247,7 +247,6 @@ class Bringup:
             node.destroy_node()
         self.nodes.clear()
 
-
     def _write_parameters(self, path: Path) -> None:
         """The run's model parameters and programme, for analysis of the bag."""
         cfg = self.simulator._config
