@@ -144,8 +144,6 @@ class BagReader(OpenClose):
         self._files: list[tuple[McapFile, ScanResult]] = []
         self._topics: dict[str, TopicInfo] = {}
         self._problems: list[str] = []
-        # per file: channel id -> topic name
-        self._channel_topics: list[dict[int, str]] = []
 
     # -- lifecycle ---------------------------------------------------------------------
 
