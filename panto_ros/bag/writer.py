@@ -471,13 +471,7 @@ class BagWriter(OpenClose):
         if file is None:
             return
         self._file = None
-        info = FileInformation(
-            path=file.path.name,
-            starting_time_ns=self._file_start,
-            duration_ns=self._file_end - self._file_start,
-            message_count=self._file_count,
-        )
-        self._files.append(info)
+        self._files.append(self._file_information(file))
         try:
             file.mcap.add_metadata(
                 'rosbag2', {'serialized_metadata': dump_serialized_metadata(self._metadata())}
@@ -488,17 +482,19 @@ class BagWriter(OpenClose):
         finally:
             file.stream.close(sync=self._sync)
 
+    def _file_information(self, file: _OpenFile) -> FileInformation:
+        """metadata.yaml's entry of ``file``, the current one (finished or not)."""
+        return FileInformation(
+            path=file.path.name,
+            starting_time_ns=self._file_start,
+            duration_ns=self._file_end - self._file_start,
+            message_count=self._file_count,
+        )
+
     def _metadata(self) -> BagMetadata:
         files = list(self._files)
         if self._file is not None:
-            files.append(
-                FileInformation(
-                    path=self._file.path.name,
-                    starting_time_ns=self._file_start,
-                    duration_ns=self._file_end - self._file_start,
-                    message_count=self._file_count,
-                )
-            )
+            files.append(self._file_information(self._file))
         return BagMetadata(
             duration_ns=self._end - self._start,
             starting_time_ns=self._start,
