@@ -85,6 +85,12 @@ class TrigSum:
                              for x in (self.w, self.a, self.b, self.p, self.q))
         return self._np
 
+    def curvature(self, s: float) -> float:
+        """f''(s) at one local time (for sums without secular terms)."""
+        cos, sin = math.cos, math.sin
+        return -sum(w * w * (a * cos(w * s) + b * sin(w * s))
+                    for w, a, b in zip(self.w, self.a, self.b))
+
     def values_and_slopes(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f and f' at an array of local times, sharing the trigonometric evaluations."""
         w, a, b, p, q = self._arrays()
@@ -198,6 +204,18 @@ class _Search:
             return self._refine(a, b, fa, fb)               # monotone, one sign change
         if depth >= MAX_DEPTH or b - a <= 4e-16 * max(1.0, abs(b)):
             return self._refine(a, b, fa, fb) if fb < 0.0 else None
+        if not self.f.secular:
+            # the sign of f'' on [a, b], from f'' at both ends and the bound of f'''
+            ca, cb = self.f.curvature(a), self.f.curvature(b)
+            slack = 0.5 * self.bounds[2] * (b - a)
+            if 0.5 * (ca + cb) + slack < 0.0:
+                # concave: f >= min(fa, fb) on [a, b], and at most one crossing from fa >= 0
+                return None if fb >= 0.0 else self._refine(a, b, fa, fb)
+            if da < 0.0 < db and fb >= 0.0 and 0.5 * (ca + cb) - slack > 0.0:
+                x_min, f_min = self._convex_valley(a, b, da, db)
+                if f_min >= 0.0:
+                    return None                             # the one minimum is >= 0
+                return self._refine(a, x_min, fa, f_min)
         mid = 0.5 * (a + b)
         fm, dm = self.f.value_and_slope(mid)
         left = self.interval(a, mid, fa, fm, da, dm, depth + 1)
@@ -206,6 +224,30 @@ class _Search:
         if fm < 0.0:
             return self._refine(a, mid, fa, fm)
         return self.interval(mid, b, fm, fb, dm, db, depth + 1)
+
+    def _convex_valley(self, a: float, b: float, da: float, db: float) -> tuple[float, float]:
+        """(x, f(x)) at the one minimum of f on [a, b], where f is certified convex.
+
+        With f'(a) < 0 < f'(b) and f'' > 0 on [a, b], f' is increasing: its one root is
+        found by bracketed Newton steps on f'. This settles a near-tangency in a few
+        evaluations instead of a deep bisection.
+        """
+        f = self.f
+        lo, hi = a, b
+        x = a - da * (b - a) / (db - da)
+        for _ in range(60):
+            if not lo < x < hi:
+                x = 0.5 * (lo + hi)
+            dx = f.value_and_slope(x)[1]
+            if dx < 0.0:
+                lo = x
+            else:
+                hi = x
+            if hi - lo <= 4.0 * EPS * max(abs(hi), 1e-300):
+                break
+            x = x - dx / f.curvature(x)
+        x = 0.5 * (lo + hi)
+        return x, f(x)
 
     def _refine(self, a: float, b: float, fa: float, fb: float) -> float:
         """Root of f in [a, b] where f(a) >= 0 > f(b), to round-off.
