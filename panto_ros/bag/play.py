@@ -141,6 +141,24 @@ class Player:
             out[CLOCK_TOPIC] = self._clock_publisher
         return out
 
+    def wait_for_delivery(self, timeout_s: float) -> bool:
+        """Block until every reliable subscriber acknowledged what was published.
+
+        Call before destroying the node, or the last messages may never leave it.
+
+        Args:
+            timeout_s: Longest wait per publisher [s].
+
+        Returns:
+            Whether everything was acknowledged in time.
+        """
+        from rclpy.duration import Duration
+
+        publishers = [*self._publishers.values()]
+        if self._clock_publisher is not None:
+            publishers.append(self._clock_publisher)
+        return all(p.wait_for_all_acked(Duration(seconds=timeout_s)) for p in publishers)
+
     def play(self, *, should_stop: Callable[[], bool] = lambda: False) -> PlayStats:
         """Publish every message at its time; return what was published.
 

@@ -18,6 +18,9 @@ from panto_ros.bag.errors import BagError, BagWarning
 
 __all__ = ['main']
 
+#: longest wait for subscribers to acknowledge the played messages [s]
+DELIVERY_TIMEOUT_S = 10.0
+
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -114,6 +117,9 @@ def _play(args: argparse.Namespace) -> int:
                 ):
                     time.sleep(0.05)
                 stats = player.play(should_stop=lambda: not rclpy.ok())
+                if not player.wait_for_delivery(DELIVERY_TIMEOUT_S):
+                    print('panto bag play: warning: not every subscriber acknowledged the '
+                          f'last messages within {DELIVERY_TIMEOUT_S:g} s', file=sys.stderr)
             except (KeyboardInterrupt, ExternalShutdownException):
                 print('panto bag play: interrupted', file=sys.stderr)
                 return 1
