@@ -2,9 +2,9 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 443474810
+    nanoseconds: 363005796
   starting_time:
-    nanoseconds_since_epoch: 1797065547582955920
+    nanoseconds_since_epoch: 1797069208289609607
   message_count: 6143
   topics_with_message_count:
     - topic_metadata:
@@ -138,9 +138,9 @@ rosbag2_bagfile_information:
   files:
     - path: impact_40kmh_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797065547582955920
+        nanoseconds_since_epoch: 1797069208289609607
       duration:
-        nanoseconds: 443474810
+        nanoseconds: 363005796
       message_count: 6143
   custom_data: ~
   ros_distro: kilted

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1615179046
+    nanoseconds: 1380943390
   starting_time:
-    nanoseconds_since_epoch: 1797065548920346808
-  message_count: 22085
+    nanoseconds_since_epoch: 1797069209393081781
+  message_count: 22075
   topics_with_message_count:
     - topic_metadata:
         name: /diagnostics
@@ -130,7 +130,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-      message_count: 1406
+      message_count: 1396
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -138,9 +138,9 @@ rosbag2_bagfile_information:
   files:
     - path: ramp_critical_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797065548920346808
+        nanoseconds_since_epoch: 1797069209393081781
       duration:
-        nanoseconds: 1615179046
-      message_count: 22085
+        nanoseconds: 1380943390
+      message_count: 22075
   custom_data: ~
   ros_distro: kilted

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 408534039
+    nanoseconds: 311790622
   starting_time:
-    nanoseconds_since_epoch: 1797065551366522830
-  message_count: 5506
+    nanoseconds_since_epoch: 1797069211650798665
+  message_count: 5606
   topics_with_message_count:
     - topic_metadata:
         name: /diagnostics
@@ -130,7 +130,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-      message_count: 391
+      message_count: 491
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -138,9 +138,9 @@ rosbag2_bagfile_information:
   files:
     - path: steady_10kmh_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797065551366522830
+        nanoseconds_since_epoch: 1797069211650798665
       duration:
-        nanoseconds: 408534039
-      message_count: 5506
+        nanoseconds: 311790622
+      message_count: 5606
   custom_data: ~
   ros_distro: kilted

@@ -10,9 +10,10 @@ agree within ``Tolerances``). It compares what a regression must pin down:
 * the monitor's outputs: ``/panto/contact_loss`` events (start, end, impacts, max gap)
   and ``/panto/contact_stats`` (force statistics, loss and arcing percentages, rates).
 
-The simulation is deterministic, so runs on one machine agree bit for bit; the default
-tolerances leave room for last-bit differences of a vectorised libm elsewhere, and are
-far below any physical change (a 1 % change of one parameter moves impacts by ms).
+The simulation is deterministic, so runs of the same code on one machine agree bit for
+bit; the default tolerances leave room for last-bit differences (a stamp's nanosecond
+flipping, a vectorised libm elsewhere) and are far below any physical change (a 1 %
+change of one parameter moves impacts by milliseconds).
 """
 
 from __future__ import annotations
@@ -43,9 +44,13 @@ STATS_FIELDS = ('mean_force_n', 'std_force_n', 'min_force_n', 'max_force_n',
 
 @dataclass(frozen=True, slots=True)
 class Tolerances:
-    """Allowed differences: times in s, the rest relative to each field's own scale."""
+    """Allowed differences: times in s, the rest relative to each field's own scale.
 
-    time_s: float = 1e-9
+    Stamps carry whole nanoseconds, so a round-off-level change of an event time can move
+    its stamp by one nanosecond: the time tolerance is 1.5 ns.
+    """
+
+    time_s: float = 1.5e-9
     relative: float = 1e-7
     max_listed: int = 5
 

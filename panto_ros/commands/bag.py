@@ -60,8 +60,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     compare.add_argument('golden', metavar='GOLDEN', help='the reference bag')
     compare.add_argument('candidate', metavar='CANDIDATE', help='the bag to check')
-    compare.add_argument('--time-tol', type=float, default=1e-9, metavar='S',
-                         help='allowed time difference [s] (default 1e-9)')
+    compare.add_argument('--time-tol', type=float, default=1.5e-9, metavar='S',
+                         help='allowed time difference [s] (default 1.5e-9: stamps are whole ns)')
     compare.add_argument('--rel-tol', type=float, default=1e-7, metavar='R',
                          help="allowed difference relative to each field's scale (default 1e-7)")
     return parser

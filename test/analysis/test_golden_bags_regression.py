@@ -1,7 +1,7 @@
 """Bag-based regression: re-running each golden scenario reproduces its bag.
 
 Re-runs go through the real node suite (``bringup`` with the recorder, a subprocess) and
-are compared with ``analysis.regression.compare_bags``; tolerances there (1e-9 s for
+are compared with ``analysis.regression.compare_bags``; tolerances there (1.5 ns for
 times, 1e-7 of each field's scale). A deliberate change of the physics must fail with a
 readable difference; replaying a golden bag into a fresh contact monitor must reproduce
 the monitor outputs recorded in it.
