@@ -94,17 +94,23 @@ def adapted_subscription_qos(offered: Sequence[QosProfile]) -> QoSProfile:
     )
 
 
+#: smallest history depth of the player's writers [messages]
+PLAYBACK_DEPTH = 100_000
+
+
 def playback_qos(offered: Sequence[QosProfile]) -> QoSProfile:
     """The player's publisher QoS: the recorded publisher's, or rosbag2's fallback.
 
-    rosbag2 plays a topic recorded without QoS with depth 10, reliable, volatile; a
-    recorded profile is used as offered, except that the history depth is at least 1000 so
-    that fast playback is not throttled by a short writer history.
+    rosbag2 plays a topic recorded without QoS with depth 10, reliable, volatile. Here the
+    history is always keep-last with a depth of at least ``PLAYBACK_DEPTH``: a short
+    history would overwrite samples a slow reader has not taken yet (seen: a replay into
+    the monitor lost 17 samples under load with depth 10), and keep-all would make
+    ``publish`` fail once Fast DDS's writer resource limit is reached.
     """
     if not offered:
         return QoSProfile(
             history=HistoryPolicy.KEEP_LAST,
-            depth=10,
+            depth=PLAYBACK_DEPTH,
             reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.VOLATILE,
         )
@@ -119,10 +125,9 @@ def playback_qos(offered: Sequence[QosProfile]) -> QoSProfile:
         if first.durability == 'transient_local'
         else DurabilityPolicy.VOLATILE
     )
-    history = HistoryPolicy.KEEP_ALL if first.history == 'keep_all' else HistoryPolicy.KEEP_LAST
     return QoSProfile(
-        history=history,
-        depth=max(int(first.depth), 1000),
+        history=HistoryPolicy.KEEP_LAST,
+        depth=max(int(first.depth), PLAYBACK_DEPTH),
         reliability=reliability,
         durability=durability,
         liveliness=LivelinessPolicy.AUTOMATIC,
