@@ -17,6 +17,8 @@ from typing import Any
 
 import yaml
 
+from panto_ros.analysis.regression import IMPACT as IMPACT_TOPIC
+from panto_ros.analysis.regression import LOSS, STATE, STATS
 from panto_ros.bag.reader import read_arrays
 
 #: wall-time limit of one recorded scenario run [s]
@@ -27,8 +29,8 @@ QUIET_S = 1.0
 WATCH_TIMEOUT_S = 60.0
 #: time given to matched endpoints to finish matching before the playback starts [s]
 SETTLE_S = 1.0
-STATE_TOPIC, IMPACT_TOPIC = '/panto/state', '/panto/impact'
-MONITOR_TOPICS = ('/panto/contact_loss', '/panto/contact_stats')
+STATE_TOPIC = STATE
+MONITOR_TOPICS = (LOSS, STATS)
 
 
 def record_scenario(scenario_file: Path, bag_dir: Path, *, extra_args: list[str] = (),
@@ -142,10 +144,8 @@ class _OutputWatch:
         self.executor.add_node(self.node)
         self.last_stats_s = -math.inf
         self.last_output = time.monotonic()
-        self.node.create_subscription(ContactStatistics, '/panto/contact_stats',
-                                      self._on_stats, qos.REPORTS)
-        self.node.create_subscription(ContactLossEvent, '/panto/contact_loss',
-                                      self._on_loss, qos.EVENTS)
+        self.node.create_subscription(ContactStatistics, STATS, self._on_stats, qos.REPORTS)
+        self.node.create_subscription(ContactLossEvent, LOSS, self._on_loss, qos.EVENTS)
 
     def _on_stats(self, msg: object) -> None:
         stamp = msg.header.stamp  # type: ignore[attr-defined]

@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
+from panto_ros.analysis.sources import IMPACT_TOPIC as IMPACT
+from panto_ros.analysis.sources import STATE_TOPIC as STATE
+from panto_ros.analysis.sources import STATS_TOPIC as STATS
 from panto_ros.bag.reader import BagReader, read_arrays
 
-STATE = '/panto/state'
-IMPACT = '/panto/impact'
 LOSS = '/panto/contact_loss'
-STATS = '/panto/contact_stats'
 
 STATE_FIELDS = ('speed_mps', 'strip_displacement_m', 'strip_velocity_mps',
                 'body_displacement_m', 'body_velocity_mps', 'line_displacement_m',

@@ -29,7 +29,6 @@ from panto_ros.core.modes import (
     Segment,
     contact_segment,
     flight_segment,
-    mechanical_energy,
     required_contact_force,
 )
 from panto_ros.core.parameters import PantographParameters, ParameterError, Scales
@@ -466,8 +465,3 @@ def check_speed(speed_mps: float) -> None:
     if not math.isfinite(value) or value < 0.0:
         raise ParameterError(f'speed {speed_mps!r} m/s must be finite and >= 0')
 
-
-def energy_of(sc: Scales, strip_x: float, strip_v: float, body_x: float, body_v: float) -> float:
-    """Mechanical energy [J] of an SI state."""
-    L, V = sc.length_m, sc.velocity_mps
-    return mechanical_energy(sc, strip_x / L, strip_v / V, body_x / L, body_v / V) * sc.energy_j

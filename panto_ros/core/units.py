@@ -15,7 +15,3 @@ def mps_to_kmh(speed_mps: float) -> float:
     """Convert a speed from m/s to km/h."""
     return speed_mps / MPS_PER_KMH
 
-
-def m_to_mm(length_m: float) -> float:
-    """Convert a length from m to mm."""
-    return length_m * 1000.0
